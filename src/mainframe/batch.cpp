@@ -1,0 +1,36 @@
+#include "flatfloor/mainframe/batch.hpp"
+
+#include "csv_output.hpp"
+#include "flatfloor/mainframe/omm.hpp"
+#include "flatfloor/mainframe/svx.hpp"
+
+namespace flatfloor::mainframe {
+
+std::vector<SimulationRow> simulate(const MainframeConfig& config,
+                                    std::span<const HandWord> hand) {
+  Omm omm(config);
+  Svx svx(config.svx);
+  std::vector<SimulationRow> rows;
+  rows.reserve(hand.size() + 1);
+  rows.push_back({omm.time(), omm.state(), svx(omm.state(), config.model.mode)});
+  for (const auto& word : hand) {
+    omm.major_cycle(decode(word, config.model));
+    rows.push_back({omm.time(), omm.state(), svx(omm.state(), config.model.mode)});
+  }
+  return rows;
+}
+
+void write_simulation_csv(const std::filesystem::path& file, std::span<const SimulationRow> rows) {
+  write_csv_atomically(file, [&](CsvWriter& csv) {
+    csv.header({"t", "x", "y", "z", "vx", "vy", "vz", "lx", "ly", "lz", "q1", "q2", "q3", "q4",
+                "m", "cmd_yaw", "cmd_x", "cmd_y", "cmd_z", "cmd_pitch", "cmd_roll", "cmd_mode"});
+    for (const auto& row : rows) {
+      csv.real(row.t);
+      for (double s : row.state.to_array()) csv.real(s);
+      csv.command(row.command);
+      csv.end_row();
+    }
+  });
+}
+
+}  // namespace flatfloor::mainframe

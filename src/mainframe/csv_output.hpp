@@ -1,0 +1,36 @@
+#pragma once
+// CSV output shared by the batch interface and SVX's CSV writer: reals with 17 significant digits
+// (enough to round-trip a double), written to a temporary file that replaces the target only when
+// complete.
+
+#include "flatfloor/command.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <initializer_list>
+#include <string_view>
+
+namespace flatfloor::mainframe {
+
+class CsvWriter {
+ public:
+  explicit CsvWriter(std::ostream& out) : out_(out) {}
+  void header(std::initializer_list<std::string_view> names);
+  void real(double value);
+  void integer(long value);
+  // The seven command fields, mode as 0 or 1.
+  void command(const Command& cmd);
+  void end_row();
+
+ private:
+  void separator();
+  std::ostream& out_;
+  bool row_started_ = false;
+};
+
+// Throws std::runtime_error naming the file if it cannot be written.
+void write_csv_atomically(const std::filesystem::path& file,
+                          const std::function<void(CsvWriter&)>& write);
+
+}  // namespace flatfloor::mainframe
