@@ -21,7 +21,8 @@ std::vector<SimulationRow> simulate(const MainframeConfig& config,
 }
 
 void write_simulation_csv(const std::filesystem::path& file, std::span<const SimulationRow> rows) {
-  write_csv_atomically(file, [&](CsvWriter& csv) {
+  write_atomically(file, [&](std::ostream& out) {
+    CsvWriter csv(out);
     csv.header({"t", "x", "y", "z", "vx", "vy", "vz", "lx", "ly", "lz", "q1", "q2", "q3", "q4",
                 "m", "cmd_yaw", "cmd_x", "cmd_y", "cmd_z", "cmd_pitch", "cmd_roll", "cmd_mode"});
     for (const auto& row : rows) {

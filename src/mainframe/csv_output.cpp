@@ -40,15 +40,14 @@ void CsvWriter::end_row() {
   row_started_ = false;
 }
 
-void write_csv_atomically(const std::filesystem::path& file,
-                          const std::function<void(CsvWriter&)>& write) {
+void write_atomically(const std::filesystem::path& file,
+                      const std::function<void(std::ostream&)>& write) {
   auto partial = file;
   partial += ".partial";
   {
     std::ofstream out(partial, std::ios::trunc);
     if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", file.string()));
-    CsvWriter csv(out);
-    write(csv);
+    write(out);
     out.flush();
     if (!out) {
       std::error_code ignored;

@@ -1,7 +1,6 @@
 #pragma once
-// CSV output shared by the batch interface and SVX's CSV writer: reals with 17 significant digits
-// (enough to round-trip a double), written to a temporary file that replaces the target only when
-// complete.
+// CSV output shared by the batch interface and SVX's CSV writer: reals with 17 significant digits,
+// enough to round-trip a double.
 
 #include "flatfloor/command.hpp"
 
@@ -29,8 +28,9 @@ class CsvWriter {
   bool row_started_ = false;
 };
 
-// Throws std::runtime_error naming the file if it cannot be written.
-void write_csv_atomically(const std::filesystem::path& file,
-                          const std::function<void(CsvWriter&)>& write);
+// Writes through a temporary file that replaces `file` only when complete, so a failed run never
+// leaves half a file; throws std::runtime_error naming the file if it cannot be written.
+void write_atomically(const std::filesystem::path& file,
+                      const std::function<void(std::ostream&)>& write);
 
 }  // namespace flatfloor::mainframe

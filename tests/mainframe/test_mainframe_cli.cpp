@@ -1,0 +1,206 @@
+// The batch interface is a contract for tools outside the project: these tests run the real
+// flatfloor-mainframe binary exactly as such a tool would.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+using ::testing::HasSubstr;
+
+namespace {
+
+const std::filesystem::path source_dir = FLATFLOOR_SOURCE_DIR;
+const std::filesystem::path binary = std::filesystem::path(FLATFLOOR_BINARY_DIR) / "bin" /
+                                     "flatfloor-mainframe";
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> fields;
+  std::istringstream in(line);
+  for (std::string f; std::getline(in, f, ',');) fields.push_back(f);
+  return fields;
+}
+
+struct Outcome {
+  int status;
+  std::string out;
+  std::string err;
+};
+
+class MainframeCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::temp_directory_path() / "flatfloor-test-cli" / info->name();
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  Outcome run(const std::string& args) {
+    const auto out = dir_ / "stdout", err = dir_ / "stderr";
+    const auto command = binary.string() + " " + args + " >" + out.string() + " 2>" + err.string();
+    const int raw = std::system(command.c_str());
+    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read_text(out), read_text(err)};
+  }
+
+  std::filesystem::path write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return dir_ / name;
+  }
+
+  std::filesystem::path dir_;
+};
+
+const std::string header =
+    "t,x,y,z,vx,vy,vz,lx,ly,lz,q1,q2,q3,q4,m,cmd_yaw,cmd_x,cmd_y,cmd_z,cmd_pitch,cmd_roll,"
+    "cmd_mode";
+
+}  // namespace
+
+TEST_F(MainframeCli, SimulateWritesOneRowPerMajorCycleFromTimeZero) {
+  const auto hand = write("HNDSGL.DAT", "100000000000\n1 0 0 0 0 0 0 0 0 0 0 0\n000000000000\n");
+  const auto csv = dir_ / "out.csv";
+  const auto r = run("simulate --hand " + hand.string() + " --csv " + csv.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("3 major cycles"));
+  const auto rows = lines_of(read_text(csv));
+  ASSERT_EQ(rows.size(), 5u);  // the header, t = 0, then one row per hand line
+  EXPECT_EQ(rows[0], header);
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const auto fields = split(rows[k]);
+    ASSERT_EQ(fields.size(), 22u) << rows[k];
+    EXPECT_NEAR(std::stod(fields[0]), 0.1 * static_cast<double>(k - 1), 1e-12);
+    EXPECT_EQ(fields[21], "1");             // MDLPRM's MODE: position control
+    EXPECT_EQ(std::stod(fields[14]), 3282.75);  // S(14), the mass
+  }
+  // The initial state is at rest at the origin with q = (0, 0, 0, 1).
+  const auto first = split(rows[1]);
+  for (int i : {1, 2, 3, 4, 5, 6}) EXPECT_EQ(std::stod(first[i]), 0.0);
+  EXPECT_EQ(std::stod(first[13]), 1.0);
+  // Two cycles of +1 acceleration (0.075 m/s^2 from MDLPRM) then a coast: x grows, vx settles.
+  const auto last = split(rows[4]);
+  EXPECT_NEAR(std::stod(last[4]), 0.015, 1e-6);
+  EXPECT_GT(std::stod(last[1]), 0.0);
+}
+
+TEST_F(MainframeCli, RealsCarrySeventeenSignificantDigits) {
+  const auto hand = write("HNDSGL.DAT", "100000000000\n");
+  const auto csv = dir_ / "out.csv";
+  ASSERT_EQ(run("simulate --hand " + hand.string() + " --csv " + csv.string()).status, 0);
+  const auto x = split(lines_of(read_text(csv))[2])[1];
+  // Significant digits: those from the first non-zero one up to the exponent.
+  const auto mantissa = x.substr(0, x.find('e'));
+  const auto first = mantissa.find_first_of("123456789");
+  ASSERT_NE(first, std::string::npos) << x;
+  const auto digits = std::count_if(mantissa.begin() + static_cast<long>(first), mantissa.end(),
+                                    [](char ch) { return ch >= '0' && ch <= '9'; });
+  EXPECT_EQ(digits, 17) << x;
+}
+
+TEST_F(MainframeCli, DatConfigAndIntegratorChoicesAllRun) {
+  const auto hand = source_dir / "config/hand/demo.dat";
+  for (const std::string& source : {"--dat " + (source_dir / "config/report").string(),
+                                   "--config " + (source_dir / "config/mainframe.toml").string()})
+    for (const char* integrator : {"report", "exact"}) {
+      const auto r = run("simulate " + source + " --hand " + hand.string() + " --csv " +
+                         (dir_ / "out.csv").string() + " --integrator " + integrator);
+      EXPECT_EQ(r.status, 0) << source << " " << integrator << ": " << r.err;
+      EXPECT_THAT(r.out, HasSubstr(std::string("integrator ") + integrator));
+      EXPECT_EQ(lines_of(read_text(dir_ / "out.csv")).size(), 202u);
+    }
+}
+
+TEST_F(MainframeCli, OrbitRateOverrideIsUsed) {
+  const auto hand = write("HNDSGL.DAT", "000000000000\n");
+  const auto r = run("simulate --hand " + hand.string() + " --csv " + (dir_ / "o.csv").string() +
+                     " --orbit-rate 0.001183776");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("orbit rate 0.001183776 rad/s"));
+}
+
+TEST_F(MainframeCli, BadHandLineNamesFileAndLineAndWritesNothing) {
+  const auto hand = write("HNDSGL.DAT", "000000000000\n00000000000\n");
+  const auto csv = dir_ / "out.csv";
+  const auto r = run("simulate --hand " + hand.string() + " --csv " + csv.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr(hand.string() + ":2"));
+  EXPECT_FALSE(std::filesystem::exists(csv));
+}
+
+TEST_F(MainframeCli, BadArgumentsAreRefusedWithAMessage) {
+  const auto hand = write("HNDSGL.DAT", "000000000000\n");
+  const auto base = "simulate --hand " + hand.string() + " --csv " + (dir_ / "o.csv").string();
+  auto r = run(base + " --integrator rk4");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("--integrator: integrator: expected \"report\" or \"exact\""));
+  r = run(base + " --orbit-rate -1");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("orbit_rate: expected a rate in rad/s >= 0"));
+  r = run(base + " --dat " + source_dir.string() + "/config/report --config x.toml");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.err, HasSubstr("excludes"));
+  r = run("simulate --csv " + (dir_ / "o.csv").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.err, HasSubstr("--hand is required"));
+  r = run(base + " --config " + (dir_ / "absent.toml").string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("absent.toml: cannot open the file for reading"));
+}
+
+TEST_F(MainframeCli, UnwritableCsvIsAnError) {
+  const auto hand = write("HNDSGL.DAT", "000000000000\n");
+  const auto r = run("simulate --hand " + hand.string() + " --csv " +
+                     (dir_ / "no-such-dir" / "o.csv").string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("o.csv: cannot open for writing"));
+}
+
+TEST_F(MainframeCli, SvxTurnsStateVectorsIntoCommands) {
+  // At rest in the initial attitude, position control puts TOM-B at (a... see SVX): E = (c + l,
+  // a, h), so X_M = c + l, and TOM-B's centre sits c + l behind it: X = 0, Y = a, Z = h.
+  const auto states = write("states.csv",
+                            "s1,s2,s3,s4,s5,s6,s7,s8,s9,s10,s11,s12,s13,s14\n"
+                            "0,0,0,0,0,0,0,0,0,0,0,0,1,1500\n"
+                            "0,0,0,0,0,0,0,0,0,0,0,0,1,1500\n");
+  const auto cmds = dir_ / "cmds.csv";
+  const auto r = run("svx --mode 1 --in " + states.string() + " --out " + cmds.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = lines_of(read_text(cmds));
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0], "cmd_yaw,cmd_x,cmd_y,cmd_z,cmd_pitch,cmd_roll,cmd_mode");
+  const auto f = split(rows[2]);
+  ASSERT_EQ(f.size(), 7u);
+  EXPECT_NEAR(std::stod(f[0]), 0.0, 1e-12);
+  EXPECT_NEAR(std::stod(f[1]), 0.0, 1e-12);
+  EXPECT_NEAR(std::stod(f[2]), 11.668, 1e-12);
+  EXPECT_NEAR(std::stod(f[3]), 2.4384, 1e-12);
+  EXPECT_EQ(f[6], "1");
+}
+
+TEST_F(MainframeCli, SvxBadStateFileIsAnError) {
+  const auto states = write("states.csv", "s1,s2\n1,2\n");
+  const auto r = run("svx --mode 0 --in " + states.string() + " --out " +
+                     (dir_ / "c.csv").string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr(states.string()));
+}
