@@ -1,7 +1,7 @@
 // OMM's cost: one major cycle at N = 4 and N = 10 for each integrator, with the hand controller
 // held (the usual case: the per-demand set-up is cached) and changing every cycle (the worst case),
 // and Table 2-3's 60-minute run (36,000 major cycles) without I/O. The target is 1 us per major
-// cycle at N = 10 on one core (docs/omm.md).
+// cycle at N = 10 on one core (docs/omm-svx.md).
 
 #include "flatfloor/mainframe/omm.hpp"
 

@@ -1,4 +1,4 @@
-// HNDCTL and FUDGE (listing lines 3549 and 3726); the file format is docs/omm.md's "HNDSGL.DAT".
+// HNDCTL and FUDGE (listing lines 3549 and 3726); the file format is docs/omm-svx.md's "HNDSGL.DAT".
 
 #include "flatfloor/mainframe/hand_controller.hpp"
 

@@ -1,4 +1,4 @@
-// OMM (report ch. 2, Appendix 4). docs/omm.md gives the equations, the frames, and every place where
+// OMM (report ch. 2, Appendix 4). docs/omm-svx.md gives the equations, the frames, and every place where
 // Integrator::report follows the printed listing rather than the text. Line numbers are those of
 // the report's .txt file. This file is compiled with -ffp-contract=off: the report integrator must
 // round after every operation as the FORTRAN did, or it drifts from the report's printed digits.

@@ -30,7 +30,7 @@ Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& w) {
 
 // exp(m) - I, without ever forming exp(m): Taylor series on m / 2^s, then s doublings by
 // exp(2x) - I = 2 (exp(x) - I) + (exp(x) - I)^2. Every term stays relative to the small result, so
-// the entries near zero keep full precision (docs/omm.md, "exact").
+// the entries near zero keep full precision (docs/omm-svx.md, "exact").
 Matrix9d expm1(const Matrix9d& m) {
   const double norm = m.cwiseAbs().colwise().sum().maxCoeff();
   int s = 0;

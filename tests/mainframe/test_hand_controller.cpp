@@ -1,4 +1,4 @@
-// HNDCTL/FUDGE (listing lines 3549, 3726) and the HNDSGL.DAT reader (docs/omm.md).
+// HNDCTL/FUDGE (listing lines 3549, 3726) and the HNDSGL.DAT reader (docs/omm-svx.md).
 
 #include "flatfloor/mainframe/hand_controller.hpp"
 #include "test_omm_reference.hpp"

@@ -1,5 +1,5 @@
 // OMM's unit and property tests: the listing's attitude routines, the exact discretisation, both
-// integrators' attitude, state vector and bookkeeping (docs/omm.md). The report's tables are in
+// integrators' attitude, state vector and bookkeeping (docs/omm-svx.md). The report's tables are in
 // test_omm_tables.cpp.
 
 #include "flatfloor/mainframe/omm.hpp"

@@ -1,6 +1,6 @@
 // The report's OMM tables (ch. 2.6): Table 2-3 (line 534), Table 2-4 (line 574), Table 2-9 (line
 // 673), reproduced by Integrator::report to the printed digits; the cells the report got wrong are
-// checked against their corrected values (docs/omm.md, "Typo cells"). Each run is set up as its
+// checked against their corrected values (docs/omm-svx.md, "Typo cells"). Each run is set up as its
 // text says. Line numbers are those of the report's .txt file.
 
 #include "flatfloor/mainframe/hand_controller.hpp"
@@ -32,7 +32,7 @@ struct Row23 {
   std::optional<double> x_numerical, x_analytical, z_numerical, z_analytical;  // nullopt: typo
 };
 
-// Table 2-3, lines 536-548. The four cells left out are typos (docs/omm.md, TypoCells below).
+// Table 2-3, lines 536-548. The four cells left out are typos (docs/omm-svx.md, TypoCells below).
 const std::vector<Row23> table_2_3 = {
     {0, 0.000000, 0.000000, 0.000000, 0.000000},
     {5, 13.746736, 13.746736, 5.271240, 5.271240},
@@ -156,7 +156,7 @@ TEST_F(ReportTables, Table2_9NumericalColumns) {
   }
 }
 
-// The cells left out above, with the value the report should have printed (docs/omm.md).
+// The cells left out above, with the value the report should have printed (docs/omm-svx.md).
 TEST_F(ReportTables, TypoCells) {
   // Line 539, Z numerical at 15 min, printed 43.576117: a digit slip; every other row's numerical
   // and analytical Z differ by at most 7e-6, this one by 6.1e-5.

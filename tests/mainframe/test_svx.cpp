@@ -1,5 +1,5 @@
 // SVX against hand-computed commands (report ch. 3, Appendix 6). Expected values are worked out
-// from the geometry of Figures 3-5 to 3-8 with SVXINT.DAT's c, l, a, h; docs/svx.md has the
+// from the geometry of Figures 3-5 to 3-8 with SVXINT.DAT's c, l, a, h; docs/omm-svx.md has the
 // derivations.
 
 #include "flatfloor/mainframe/svx.hpp"

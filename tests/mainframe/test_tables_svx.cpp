@@ -1,6 +1,6 @@
 // Golden tests: the flat-floor commands of report Tables 2-5 and 2-6 (report lines 604-632),
 // printed to 4 decimals. Each run is set up as the report's text describes it, not from
-// MDLPRM.DAT. The typo cells are listed in docs/svx.md with their evidence.
+// MDLPRM.DAT. The typo cells are listed in docs/omm-svx.md with their evidence.
 
 #include <gtest/gtest.h>
 
@@ -40,7 +40,7 @@ constexpr PitchRow kTable25[] = {
     {16, "0.2793", "5.0295", "2.2284"}, {20, "0.3491", "5.0460", "2.1778"},
     {24, "0.4189", "5.0659", "2.1285"},
 };
-// X at 4 s is a misprint of 5.0019 (docs/svx.md): excluded from the comparison.
+// X at 4 s is a misprint of 5.0019 (docs/omm-svx.md): excluded from the comparison.
 bool is_table25_typo(int time_s, const std::string& column) { return time_s == 4 && column == "X"; }
 
 // The OMV of Table 2-5 in closed form: at rest at POS(1) = 5 m (which the CW equations keep
@@ -178,7 +178,7 @@ TEST(Table26, OmmReportIntegratorThroughSvx) {
 }
 
 // Why the table needs the report integrator: it loses 1.5 minor steps of acceleration at the
-// start (docs/svx.md). Without that loss X at 4 s is the closed form of the motion without
+// start (docs/omm-svx.md). Without that loss X at 4 s is the closed form of the motion without
 // orbital coupling, x_L = (a / w^2)(1 - cos wt), plus SVX's (c + l)(1 - cos wt): 0.2767.
 TEST(Table26, ExactIntegratorIsOnePointFiveMillimetresAhead) {
   const auto commands = run_omm_svx(table26_config(Integrator::exact), kTranslateYaw, 2);

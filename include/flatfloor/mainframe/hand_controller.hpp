@@ -27,7 +27,7 @@ BodyDemand decode(const HandWord& word, const ModelParameters& model);
 
 // HNDSGL.DAT: one line per major cycle, 12 digits 0/1 in Table 2-2's order; spaces and tabs are
 // allowed anywhere on the line, and a CR before the LF is dropped. A blank line is an error, not a
-// neutral word or the end (docs/omm.md); an empty file is zero major cycles. Throws InputError
+// neutral word or the end (docs/omm-svx.md); an empty file is zero major cycles. Throws InputError
 // naming the file and line (and column, for a bad character) for anything else.
 std::vector<HandWord> read_hand_file(const std::filesystem::path& file);
 

@@ -1,6 +1,6 @@
 #pragma once
 // OMM, the OMV mathematical model (report ch. 2, Appendix 4): Clohessy-Wiltshire relative motion in
-// the LVF and quaternion attitude, advanced one major cycle at a time (docs/omm.md).
+// the LVF and quaternion attitude, advanced one major cycle at a time (docs/omm-svx.md).
 
 #include "flatfloor/mainframe/config.hpp"
 #include "flatfloor/mainframe/hand_controller.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// OMM's building blocks (docs/omm.md): the listing's attitude routines, in the listing's order of
+// OMM's building blocks (docs/omm-svx.md): the listing's attitude routines, in the listing's order of
 // operations so that Integrator::report repeats its rounding, and the exact discretisation of the
 // Clohessy-Wiltshire system used by Integrator::exact. Line numbers are those of the report's .txt.
 

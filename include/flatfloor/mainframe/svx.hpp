@@ -1,7 +1,7 @@
 #pragma once
 // SVX, the state vector transformation (report ch. 3, Appendix 6): state vector -> command string.
 // The command is in engineering units; scaling to 16-bit words (the listing's JFIX and UL = UA =
-// 10^4) is the link codec's job, not SVX's. Equations, frames and choices: docs/svx.md.
+// 10^4) is the link codec's job, not SVX's. Equations, frames and choices: docs/omm-svx.md.
 
 #include <Eigen/Core>
 
