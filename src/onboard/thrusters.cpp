@@ -1,0 +1,176 @@
+#include "flatfloor/onboard/thrusters.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "flatfloor/onboard/frames.hpp"
+
+namespace flatfloor::onboard {
+
+namespace {
+
+// The listing's threshold for an impulse (N s) or a yaw firing time (s) too small to act on
+// (CHECK, line 8058; THRSTR, line 7927).
+constexpr double negligible = 1e-4;
+
+// FSIGN (line 7436): zero counts as positive.
+double fsign(double v) { return v < 0.0 ? -1.0 : 1.0; }
+
+// One pair's share: force f along its axis and torque q, at lever arm `arm` (CTRLW's
+// F1 = F/2 + TORQ/(2L), F2 = F - F1), then CHECK.
+SidePair split(double force, double torque, double arm, double limit) {
+  const double f1 = force / 2.0 + torque / (2.0 * arm);
+  return check_thrust_limit({f1, force - f1}, limit);
+}
+
+double pair_torque(const SidePair& p, double arm) { return (p.f1 - p.f2) * arm; }
+
+// The most a side can deliver in one major cycle: every thruster of the side firing throughout.
+double side_limit(int thrusters_per_side, const VehicleConfig& c) {
+  return thrusters_per_side * c.thrust * c.major_cycle;
+}
+
+}  // namespace
+
+double firing_time(double velocity, double displacement, double acceleration,
+                   double major_cycle) {
+  const double sd = fsign(displacement);
+  const double d = std::abs(displacement);
+  const double v = sd * velocity;  // in the frame where the target is ahead
+  const double a = acceleration;
+  const double t = major_cycle;
+  const double coast = v * t;                        // X1: where coasting ends the cycle
+  const double full = coast + a * t * t / 2.0;       // X2: firing toward it all cycle
+  if (d > full) return sd * (std::sqrt(v * v + 2.0 * a * d) - v) / a;  // more than a cycle
+  if (d > coast) return sd * (t - std::sqrt(t * t - 2.0 * (d - coast) / a));  // within it
+  // Coasting overshoots: brake.
+  const double within = t * t - 2.0 * (coast - d) / a;
+  if (within >= 0.0) return -sd * (t - std::sqrt(within));
+  // Cannot stop at the target in this cycle: brake until the base is back at it.
+  return -sd * (v + std::sqrt(v * v - 2.0 * a * d)) / a;
+}
+
+SidePair check_thrust_limit(SidePair pair, double limit) {
+  const double s1 = fsign(pair.f1);
+  const double s2 = fsign(pair.f2);
+  double f1 = std::abs(pair.f1);
+  double f2 = std::abs(pair.f2);
+  if (s1 * s2 < 0.0) {
+    f1 = std::min(f1, limit);
+    f2 = std::min(f2, limit);
+  } else {
+    const double difference = std::abs(f1 - f2);
+    if (difference <= negligible && f1 <= negligible) {
+      f1 = 0.0;
+      f2 = 0.0;
+    } else {
+      const double big = std::min(std::max(f1, f2), limit);
+      const double rest = std::max(big - std::min(difference, limit), 0.0);
+      const bool second_bigger = f2 > f1;
+      f1 = second_bigger ? rest : big;
+      f2 = second_bigger ? big : rest;
+    }
+  }
+  return {s1 * f1, s2 * f2};
+}
+
+BodyImpulses control_law(double torque, const Eigen::Vector2d& impulse, const VehicleConfig& c) {
+  const double limit_x = side_limit(c.nthrx, c);
+  const double limit_y = side_limit(c.nthry, c);
+  BodyImpulses out;
+  if (std::abs(impulse.x()) <= std::abs(impulse.y())) {  // case 1
+    out.y = split(impulse.y(), torque, c.ly, limit_y);
+    out.x = split(impulse.x(), torque - pair_torque(out.y, c.ly), c.lx, limit_x);
+  } else {  // case 2
+    out.x = split(impulse.x(), torque, c.lx, limit_x);
+    out.y = split(impulse.y(), torque - pair_torque(out.x, c.lx), c.ly, limit_y);
+  }
+  return out;
+}
+
+std::array<double, 2> symmetrise(std::array<double, 2> t, double tolerance) {
+  const double a1 = std::abs(t[0]);
+  const double a2 = std::abs(t[1]);
+  if (std::abs(a1 - a2) > tolerance) return t;
+  const double common = std::min(a1, a2);
+  return {fsign(t[0]) * common, fsign(t[1]) * common};
+}
+
+int thrusters_to_use(double firing_time, double major_cycle, int available) {
+  // The small margin keeps an exact multiple of the cycle from asking for one thruster more.
+  const double cycles = std::abs(firing_time) / major_cycle - 1e-9;
+  const double n = std::clamp(std::ceil(cycles), 1.0, static_cast<double>(available));
+  return static_cast<int>(n);
+}
+
+FiringTable empty_firing_table(const std::array<int, firing_table_capacity>& channels,
+                               int thrusters_per_side) {
+  FiringTable table;
+  table.size = 4 * thrusters_per_side;
+  for (int k = 0; k < table.size; ++k)
+    table.entries[static_cast<std::size_t>(k)].channel = channels[static_cast<std::size_t>(k)];
+  return table;
+}
+
+void fill_firing_table(FiringTable& table, SidePair pair, int thrusters_per_side,
+                       double counts_per_cycle, const VehicleConfig& c) {
+  const double cycle = c.major_cycle;
+  const int nt = thrusters_per_side;
+  const auto single = symmetrise({pair.f1 / c.thrust, pair.f2 / c.thrust}, 0.001 * cycle);
+  std::array<int, 2> base{};
+  std::array<int, 2> used{};
+  std::array<double, 2> counts{};
+  for (std::size_t k = 0; k < 2; ++k) {
+    base[k] = static_cast<int>(k) * nt + (single[k] < 0.0 ? 2 * nt : 0);
+    used[k] = thrusters_to_use(single[k], cycle, nt);
+    counts[k] = std::abs(single[k]) / used[k] * counts_per_cycle / cycle;
+  }
+  counts = symmetrise(counts, 0.001 * counts_per_cycle);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto count = static_cast<std::uint16_t>(std::lround(std::min(counts[k], 32767.0)));
+    for (int j = 0; j < used[k]; ++j)
+      table.entries[static_cast<std::size_t>(base[k] + j)].count = count;
+  }
+}
+
+JetBuffer jet_buffer(const FiringTable& x_table, const FiringTable& y_table) {
+  JetBuffer buffer{};
+  for (const auto* table : {&x_table, &y_table})
+    for (int k = 0; k < table->size; ++k) {
+      const auto& entry = table->entries[static_cast<std::size_t>(k)];
+      buffer[static_cast<std::size_t>(entry.channel - 1)] = entry.count;
+    }
+  return buffer;
+}
+
+BodyImpulses thruster_impulses(const VehicleState& state, const CommandValues& command,
+                               const VehicleConfig& c) {
+  const auto& p = state.position;
+  const auto& v = state.velocity;
+  const auto& cmd = command.value;
+  Eigen::Vector2d floor_impulse;
+  double torque = 0.0;
+  if (command.mode == CommandMode::rate) {
+    floor_impulse = {c.mass * (cmd[x] - v[x]) / 2.0, c.mass * (cmd[y] - v[y]) / 2.0};
+    torque = c.jzz * (cmd[yaw] - v[yaw]) / 2.0;
+  } else {
+    const double a = std::min(acceleration_x(c), acceleration_y(c));
+    const double alpha = angular_acceleration(c);
+    const double t = c.major_cycle;
+    const double tq = firing_time(v[yaw], wrap_angle(cmd[yaw] - p[yaw]), alpha, t);
+    floor_impulse = Eigen::Vector2d(firing_time(v[x], cmd[x] - p[x], a, t),
+                                    firing_time(v[y], cmd[y] - p[y], a, t)) *
+                    (c.mass * a);
+    torque = std::abs(tq) < negligible ? 0.0 : c.jzz * alpha * tq;
+  }
+  return control_law(torque, floor_to_body(floor_impulse, p[yaw]), c);
+}
+
+FiringTables firing_tables(const BodyImpulses& impulses, const VehicleConfig& c) {
+  FiringTables tables{empty_firing_table(c.frtblx, c.nthrx), empty_firing_table(c.frtbly, c.nthry)};
+  fill_firing_table(tables.x, impulses.x, c.nthrx, c.sclx, c);
+  fill_firing_table(tables.y, impulses.y, c.nthry, c.scly, c);
+  return tables;
+}
+
+}  // namespace flatfloor::onboard

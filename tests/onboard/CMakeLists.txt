@@ -1,0 +1,12 @@
+# The TOM-B executive, routine by routine (report ch. 4, Appendix 7), against hand-worked numbers.
+foreach(part thrusters motors decision update executive periodic_loop)
+  flatfloor_test(test_onboard_${part} SOURCES test_onboard_${part}.cpp DEPS flatfloor_onboard
+                 LABELS unit)
+endforeach()
+flatfloor_test(test_onboard_config SOURCES test_onboard_config.cpp
+               DEPS flatfloor_onboard GTest::gmock LABELS unit)
+# Counting allocations replaces the global operator new, which the sanitizers own.
+if(NOT FLATFLOOR_SANITIZE)
+  flatfloor_test(test_onboard_allocation SOURCES test_onboard_allocation.cpp
+                 DEPS flatfloor_onboard LABELS unit)
+endif()

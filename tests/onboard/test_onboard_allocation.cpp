@@ -1,0 +1,57 @@
+// The major cycle allocates nothing once the executive is built: this program counts every
+// operator new (replaced for the whole test binary) around a run of cycles.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <limits>
+#include <new>
+
+#include "fakes.hpp"
+#include "flatfloor/onboard/executive.hpp"
+#include "simple_vehicle.hpp"
+
+namespace {
+std::atomic<long> allocations{0};
+}  // namespace
+
+// GCC pairs gtest's inlined `new` with free() below and warns, though both sides are replaced.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void* operator new(std::size_t size) {
+  ++allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace flatfloor::onboard {
+namespace {
+
+TEST(MajorCycle, AllocatesNothingAfterConstruction) {
+  testing::FakeVehicle vehicle;
+  vehicle.journal.reserve(1000);  // the fake's own log: its short names need no heap either
+  auto config = testing::simple_vehicle();
+  config.rate_source = RateSource::inertial;
+  Executive executive(config);
+  vehicle.inertial.samples.count = 6;
+  Command command;
+  command.x = 0.15;
+  command.yaw = 0.3;
+  command.z = 0.7;
+  Command bad = command;
+  bad.y = std::numeric_limits<double>::quiet_NaN();
+
+  const long before = allocations.load();
+  for (int k = 0; k < 50; ++k) {
+    vehicle.navigation.fix.x = 0.001 * k;
+    executive.major_cycle(k % 7 == 3 ? nullptr : (k % 11 == 5 ? &bad : &command),
+                          vehicle.devices);
+  }
+  EXPECT_EQ(allocations.load() - before, 0);
+  EXPECT_LE(vehicle.journal.size(), 1000u);
+}
+
+}  // namespace
+}  // namespace flatfloor::onboard

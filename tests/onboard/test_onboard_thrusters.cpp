@@ -1,0 +1,303 @@
+// THRSTR and the routines below it, with expectations worked out by hand (comments show how).
+#include "flatfloor/onboard/thrusters.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "simple_vehicle.hpp"
+
+namespace flatfloor::onboard {
+namespace {
+
+using testing::simple_vehicle;
+
+constexpr double tight = 1e-12;
+
+// ---- G: a = 2, T = 1 throughout ----
+
+TEST(FiringTime, WithinOneMajorCycle) {
+  // Fire 0.5 s: 0.5 * 2 * 0.25 = 0.25 m, then coast at 1 m/s for 0.5 s: 0.75 m.
+  EXPECT_NEAR(firing_time(0.0, 0.75, 2.0, 1.0), 0.5, tight);
+  EXPECT_NEAR(firing_time(0.0, -0.75, 2.0, 1.0), -0.5, tight);
+}
+
+TEST(FiringTime, LongerThanOneMajorCycle) {
+  // 4 m from rest at 2 m/s^2: t^2 = 4, 2 s (ch. 4.1's "otherwise" case).
+  EXPECT_NEAR(firing_time(0.0, 4.0, 2.0, 1.0), 2.0, tight);
+  EXPECT_NEAR(firing_time(0.0, -4.0, 2.0, 1.0), -2.0, tight);
+  // Moving away at 1 m/s from a target 1 m ahead: t^2 - t - 1 = 0, the golden ratio.
+  EXPECT_NEAR(firing_time(-1.0, 1.0, 2.0, 1.0), (1.0 + std::sqrt(5.0)) / 2.0, tight);
+}
+
+TEST(FiringTime, BothFormulasMeetAtOneFullCycle) {
+  // Firing all cycle from rest covers a T^2 / 2 = 1 m.
+  EXPECT_NEAR(firing_time(0.0, 1.0, 2.0, 1.0), 1.0, tight);
+  EXPECT_NEAR(firing_time(0.0, 1.0 + 1e-9, 2.0, 1.0), 1.0, 1e-8);
+}
+
+TEST(FiringTime, CoastingOntoTheTargetNeedsNoFiring) {
+  EXPECT_NEAR(firing_time(1.0, 1.0, 2.0, 1.0), 0.0, tight);
+  EXPECT_NEAR(firing_time(0.0, 0.0, 2.0, 1.0), 0.0, tight);
+}
+
+TEST(FiringTime, OvershootBrakesWithinTheCycle) {
+  // At 2 m/s, 1.25 m to go: brake 0.5 s (2 * 0.5 - 0.25 = 0.75 m, now 1 m/s), coast 0.5 m.
+  EXPECT_NEAR(firing_time(2.0, 1.25, 2.0, 1.0), -0.5, tight);
+  EXPECT_NEAR(firing_time(-2.0, -1.25, 2.0, 1.0), 0.5, tight);
+}
+
+TEST(FiringTime, OvershootBeyondOneCycleBrakesUntilBackAtTheTarget) {
+  // At 2 m/s on the target: braking at 2 m/s^2 brings the base back after 2 s (2t - t^2 = 0).
+  EXPECT_NEAR(firing_time(2.0, 0.0, 2.0, 1.0), -2.0, tight);
+}
+
+// ---- CHECK ----
+
+TEST(CheckThrustLimit, AntiparallelImpulsesAreClippedEach) {
+  const auto p = check_thrust_limit({5.0, -4.0}, 3.0);
+  EXPECT_DOUBLE_EQ(p.f1, 3.0);
+  EXPECT_DOUBLE_EQ(p.f2, -3.0);
+  const auto inside = check_thrust_limit({2.0, -1.0}, 3.0);
+  EXPECT_DOUBLE_EQ(inside.f1, 2.0);
+  EXPECT_DOUBLE_EQ(inside.f2, -1.0);
+}
+
+TEST(CheckThrustLimit, ZeroCountsAsPositiveSoZeroAndNegativeAreAntiparallel) {
+  const auto p = check_thrust_limit({0.0, -4.0}, 3.0);
+  EXPECT_DOUBLE_EQ(p.f1, 0.0);
+  EXPECT_DOUBLE_EQ(p.f2, -3.0);
+}
+
+TEST(CheckThrustLimit, ParallelImpulsesKeepTheirDifference) {
+  // Difference 3 (the torque) kept; the larger clipped to 4, the smaller 4 - 3.
+  const auto p = check_thrust_limit({2.0, 5.0}, 4.0);
+  EXPECT_DOUBLE_EQ(p.f1, 1.0);
+  EXPECT_DOUBLE_EQ(p.f2, 4.0);
+  const auto negative = check_thrust_limit({-2.0, -5.0}, 4.0);
+  EXPECT_DOUBLE_EQ(negative.f1, -1.0);
+  EXPECT_DOUBLE_EQ(negative.f2, -4.0);
+  // Difference 4 above the limit 3: the larger at 3, the smaller at max(3 - 3, 0).
+  const auto wide = check_thrust_limit({5.0, 1.0}, 3.0);
+  EXPECT_DOUBLE_EQ(wide.f1, 3.0);
+  EXPECT_DOUBLE_EQ(wide.f2, 0.0);
+  const auto inside = check_thrust_limit({1.0, 2.0}, 4.0);
+  EXPECT_DOUBLE_EQ(inside.f1, 1.0);
+  EXPECT_DOUBLE_EQ(inside.f2, 2.0);
+}
+
+TEST(CheckThrustLimit, NegligibleParallelImpulsesBecomeZero) {
+  const auto p = check_thrust_limit({5e-5, 5e-5}, 3.0);
+  EXPECT_EQ(p.f1, 0.0);
+  EXPECT_EQ(p.f2, 0.0);
+}
+
+// ---- CTRLW: LX 0.5 m, LY 1 m, limit 2 thrusters * 10 N * 1 s = 20 N s per side ----
+
+double torque_of(const BodyImpulses& b, const VehicleConfig& c) {
+  return (b.x.f1 - b.x.f2) * c.lx + (b.y.f1 - b.y.f2) * c.ly;
+}
+
+TEST(ControlLaw, Case2TheXPairTakesTheTorque) {
+  // |FX| > |FY|: FX1 = 4/2 + 2/(2 * 0.5) = 4, FX2 = 0; nothing left for the Y pair's torque.
+  const auto c = simple_vehicle();
+  const auto b = control_law(2.0, {4.0, 1.0}, c);
+  EXPECT_DOUBLE_EQ(b.x.f1, 4.0);
+  EXPECT_DOUBLE_EQ(b.x.f2, 0.0);
+  EXPECT_DOUBLE_EQ(b.y.f1, 0.5);
+  EXPECT_DOUBLE_EQ(b.y.f2, 0.5);
+}
+
+TEST(ControlLaw, Case2PassesWhatCheckClippedToTheYPair) {
+  // FX1 = 2 + 30 = 32 -> 20, FX2 = -28 -> -20: the X pair gives 40 * 0.5 = 20 of the 30 N m s;
+  // the Y pair the other 10: FY1 = 0.5 + 10/2 = 5.5, FY2 = -4.5.
+  const auto c = simple_vehicle();
+  const auto b = control_law(30.0, {4.0, 1.0}, c);
+  EXPECT_DOUBLE_EQ(b.x.f1, 20.0);
+  EXPECT_DOUBLE_EQ(b.x.f2, -20.0);
+  EXPECT_DOUBLE_EQ(b.y.f1, 5.5);
+  EXPECT_DOUBLE_EQ(b.y.f2, -4.5);
+  EXPECT_DOUBLE_EQ(torque_of(b, c), 30.0);
+}
+
+TEST(ControlLaw, Case1TheYPairTakesTheTorque) {
+  // |FX| <= |FY|: FY1 = 4/2 + 2/2 = 3, FY2 = 1; FX1 = FX2 = 0.5.
+  const auto c = simple_vehicle();
+  const auto b = control_law(2.0, {1.0, 4.0}, c);
+  EXPECT_DOUBLE_EQ(b.y.f1, 3.0);
+  EXPECT_DOUBLE_EQ(b.y.f2, 1.0);
+  EXPECT_DOUBLE_EQ(b.x.f1, 0.5);
+  EXPECT_DOUBLE_EQ(b.x.f2, 0.5);
+}
+
+TEST(ControlLaw, Case1PassesWhatCheckClippedToTheXPair) {
+  // FY1 = 2 + 25 = 27 -> 20, FY2 = -23 -> -20: 40 of the 50 N m s; the X pair gives 10:
+  // FX1 = 0.5 + 10 / (2 * 0.5) = 10.5, FX2 = -9.5.
+  const auto c = simple_vehicle();
+  const auto b = control_law(50.0, {1.0, 4.0}, c);
+  EXPECT_DOUBLE_EQ(b.y.f1, 20.0);
+  EXPECT_DOUBLE_EQ(b.y.f2, -20.0);
+  EXPECT_DOUBLE_EQ(b.x.f1, 10.5);
+  EXPECT_DOUBLE_EQ(b.x.f2, -9.5);
+  EXPECT_DOUBLE_EQ(torque_of(b, c), 50.0);
+}
+
+TEST(ControlLaw, CasesCompareMagnitudesNotSignedImpulses) {
+  // FX = -4, FY = 1: |FX| > |FY| is case 2 (the listing's signed FX <= FY would pick case 1).
+  const auto c = simple_vehicle();
+  const auto b = control_law(2.0, {-4.0, 1.0}, c);
+  EXPECT_DOUBLE_EQ(b.x.f1, 0.0);
+  EXPECT_DOUBLE_EQ(b.x.f2, -4.0);
+  EXPECT_DOUBLE_EQ(b.y.f1, 0.5);
+  EXPECT_DOUBLE_EQ(b.y.f2, 0.5);
+}
+
+TEST(ControlLaw, APairFiringBothInReverseStillGivesTheAskedTorque) {
+  // FX1 = -2 + 1 = -1, FX2 = -3: torque (-1 + 3) * 0.5 = +1. The listing's SWAP would make it
+  // (-3, -1), torque -1 (docs/onboard.md).
+  const auto c = simple_vehicle();
+  const auto b = control_law(1.0, {-4.0, 0.0}, c);
+  EXPECT_DOUBLE_EQ(b.x.f1, -1.0);
+  EXPECT_DOUBLE_EQ(b.x.f2, -3.0);
+  EXPECT_DOUBLE_EQ(torque_of(b, c), 1.0);
+}
+
+// ---- SYMM, NMTHR ----
+
+TEST(Symmetrise, CloseMagnitudesTakeTheSmallerEachWithItsSign) {
+  const auto t = symmetrise({0.30, -0.3004}, 0.001);
+  EXPECT_DOUBLE_EQ(t[0], 0.30);
+  EXPECT_DOUBLE_EQ(t[1], -0.30);
+}
+
+TEST(Symmetrise, DistantMagnitudesAreLeftAlone) {
+  const auto t = symmetrise({0.3, 0.31}, 0.001);
+  EXPECT_DOUBLE_EQ(t[0], 0.3);
+  EXPECT_DOUBLE_EQ(t[1], 0.31);
+}
+
+TEST(ThrustersToUse, AtLeastOneAtMostAllAndEachWithinOneCycle) {
+  EXPECT_EQ(thrusters_to_use(0.0, 1.0, 3), 1);
+  EXPECT_EQ(thrusters_to_use(0.4, 1.0, 3), 1);
+  EXPECT_EQ(thrusters_to_use(1.0, 1.0, 3), 1);
+  EXPECT_EQ(thrusters_to_use(1.2, 1.0, 3), 2);
+  EXPECT_EQ(thrusters_to_use(2.5, 1.0, 3), 3);
+  EXPECT_EQ(thrusters_to_use(-2.5, 1.0, 3), 3);
+  EXPECT_EQ(thrusters_to_use(10.0, 1.0, 3), 3);
+  EXPECT_EQ(thrusters_to_use(0.25, 0.1, 5), 3);
+}
+
+// ---- ITABLE, TABLE, FIRE/LDBUF: 10 N thrusters, T = 1 s, 100 counts per cycle ----
+
+std::array<int, 8> counts_of(const FiringTable& t) {
+  std::array<int, 8> out{};
+  for (std::size_t k = 0; k < 8; ++k) out[k] = t.entries[k].count;
+  return out;
+}
+
+TEST(FiringTable, ImpulsesBecomeCountsOnTheRightEntries) {
+  // F1 = 15 N s: 1.5 s of one thruster, shared by 2: 0.75 s = 75 counts each, entries 0 and 1.
+  // F2 = -5 N s: reverse, entry 2 * 2 + 2 = 6, 0.5 s = 50 counts.
+  const auto c = simple_vehicle();
+  auto table = empty_firing_table(c.frtblx, c.nthrx);
+  EXPECT_EQ(table.size, 8);
+  fill_firing_table(table, {15.0, -5.0}, c.nthrx, c.sclx, c);
+  EXPECT_EQ(counts_of(table), (std::array<int, 8>{75, 75, 0, 0, 0, 0, 50, 0}));
+}
+
+TEST(FiringTable, NearlyEqualSidesAreSymmetrised) {
+  // 1.0004 s and 0.9998 s differ by less than 0.001 * T: both 0.9998 s, one thruster each, 100
+  // counts on entries 0 and 2. Without SYMM side 1 would take 2 thrusters of 50 counts.
+  const auto c = simple_vehicle();
+  auto table = empty_firing_table(c.frtblx, c.nthrx);
+  fill_firing_table(table, {10.004, 9.998}, c.nthrx, c.sclx, c);
+  EXPECT_EQ(counts_of(table), (std::array<int, 8>{100, 0, 100, 0, 0, 0, 0, 0}));
+}
+
+TEST(FiringTable, JetBufferPutsEachEntryOnItsChannel) {
+  auto c = simple_vehicle();
+  c.frtblx = {40, 39, 38, 37, 36, 35, 34, 33};
+  auto x_table = empty_firing_table(c.frtblx, c.nthrx);
+  auto y_table = empty_firing_table(c.frtbly, c.nthry);
+  fill_firing_table(x_table, {15.0, -5.0}, c.nthrx, c.sclx, c);
+  fill_firing_table(y_table, {0.0, 2.0}, c.nthry, c.scly, c);
+  const auto jets = jet_buffer(x_table, y_table);
+  JetBuffer expected{};
+  expected[39] = 75;  // channel 40
+  expected[38] = 75;
+  expected[33] = 50;  // entry 6 -> channel 34
+  expected[10] = 20;  // Y side 2 forward, entry 2 -> channel 11: 0.2 s
+  EXPECT_EQ(jets, expected);
+}
+
+// ---- THRSTR ----
+
+TEST(ThrusterImpulses, PositionModeTranslationAlongFloorX) {
+  // a = min(ACC) = 2 * 2 * 10 / 100 = 0.4 m/s^2. 0.15 m from rest: fire 1 - sqrt(1 - 0.75) =
+  // 0.5 s, impulse 0.5 * 100 * 0.4 = 20 N s, split evenly over the X pair.
+  const auto c = simple_vehicle();
+  VehicleState s;
+  CommandValues cmd;
+  cmd.value[x] = 0.15;
+  const auto b = thruster_impulses(s, cmd, c);
+  EXPECT_NEAR(b.x.f1, 10.0, 1e-9);
+  EXPECT_NEAR(b.x.f2, 10.0, 1e-9);
+  EXPECT_NEAR(b.y.f1, 0.0, 1e-9);
+  EXPECT_NEAR(b.y.f2, 0.0, 1e-9);
+}
+
+TEST(ThrusterImpulses, FloorImpulseIsTurnedIntoTheBodyFrame) {
+  // Heading +90 deg: floor +x is body -y (FTB), so the Y pair fires in reverse.
+  const auto c = simple_vehicle();
+  VehicleState s;
+  s.position[yaw] = std::numbers::pi / 2;
+  CommandValues cmd;
+  cmd.value[yaw] = std::numbers::pi / 2;
+  cmd.value[x] = 0.15;
+  const auto b = thruster_impulses(s, cmd, c);
+  EXPECT_NEAR(b.y.f1, -10.0, 1e-9);
+  EXPECT_NEAR(b.y.f2, -10.0, 1e-9);
+  EXPECT_NEAR(b.x.f1, 0.0, 1e-9);
+  EXPECT_NEAR(b.x.f2, 0.0, 1e-9);
+}
+
+TEST(ThrusterImpulses, RateModeHalvesTheRateErrors) {
+  // Impulse 100 * 0.2 / 2 = 10 N s along x; torque 50 * 0.4 / 2 = 10 N m s, all on the X pair
+  // (case 2): FX1 = 5 + 10 / (2 * 0.5) = 15, FX2 = -5.
+  const auto c = simple_vehicle();
+  VehicleState s;
+  CommandValues cmd;
+  cmd.mode = CommandMode::rate;
+  cmd.value[x] = 0.2;
+  cmd.value[yaw] = 0.4;
+  const auto b = thruster_impulses(s, cmd, c);
+  EXPECT_DOUBLE_EQ(b.x.f1, 15.0);
+  EXPECT_DOUBLE_EQ(b.x.f2, -5.0);
+  EXPECT_DOUBLE_EQ(b.y.f1, 0.0);
+  EXPECT_DOUBLE_EQ(b.y.f2, 0.0);
+}
+
+TEST(ThrusterImpulses, YawTakesTheShortWayRound) {
+  // From 3.0 rad to -3.0 rad is +0.283 rad across pi, not -6 rad back.
+  const auto c = simple_vehicle();
+  VehicleState s;
+  s.position[yaw] = 3.0;
+  CommandValues cmd;
+  cmd.value[yaw] = -3.0;
+  const auto b = thruster_impulses(s, cmd, c);
+  EXPECT_GT(torque_of(b, c), 0.0);
+}
+
+TEST(ThrusterImpulses, YawImpulseIsTheOnePlannedByG) {
+  // alpha = 2 * 10 * 0.5 / 50 = 0.2 rad/s^2; 0.075 rad from rest: fire 1 - sqrt(1 - 0.75) = 0.5 s;
+  // angular impulse 50 * 0.2 * 0.5 = 5 N m s (the listing's THRUST * LX * TQ would give half).
+  const auto c = simple_vehicle();
+  VehicleState s;
+  CommandValues cmd;
+  cmd.value[yaw] = 0.075;
+  EXPECT_NEAR(torque_of(thruster_impulses(s, cmd, c), c), 5.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace flatfloor::onboard
