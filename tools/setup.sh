@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libcli11-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
+  qemu-system-x86 busybox-static can-utils kmod cpio xz-utils iproute2 python3
 )
 
 missing=()
@@ -22,3 +23,8 @@ if ((${#missing[@]})); then
   $sudo apt-get update -qq
   $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+# The vcan rig's guest kernel (Debian's linux-image-amd64) is fetched and unpacked into build/rig
+# rather than installed: installing it would pull a systemd/udev upgrade onto the host, and qemu
+# needs only the files (docs/vcan-rig.md).
+"$(dirname "$0")/../tests/rig/prepare.sh" >/dev/null
