@@ -1,0 +1,121 @@
+#pragma once
+// The TDRSS link emulator (report ch. 1.4.1, line 174: "NASA has chosen to incorporate this time
+// delay into the OMV simulation", 1 Mbit/s down, 10 kbit/s up). One Channel per direction relays
+// units (delimited blocks of the serial stream, i.e. frames) with:
+//   - a rate limit: a unit occupies the link for 8 * (bytes + 2 delimiters) / rate seconds, after
+//     the units queued before it (the 8N1 start and stop bits belong to the local serial line, not
+//     to the satellite link);
+//   - a one-way delay: fixed plus uniform jitter in [0, jitter]; jitter never reorders (a link does
+//     not), so a unit leaves no earlier than the one before it;
+//   - loss, bit errors (each bit flipped with probability bit_error_rate), duplication (a second
+//     copy right behind the first) and reordering (a unit held back reorder_delay longer, so that
+//     later ones may overtake it);
+// all drawn from one seeded generator in a fixed order: the same seed and the same input give the
+// same output, bit for bit. Time is a parameter of every call, so tests run in simulated time and
+// the process (flatfloor-link-emu) passes the monotonic clock.
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <span>
+#include <vector>
+
+namespace flatfloor::link {
+
+using EmulatorClock = std::chrono::steady_clock;
+
+struct ChannelConfig {
+  std::chrono::nanoseconds delay{0};
+  std::chrono::nanoseconds jitter{0};
+  double rate_bps = 0.0;  // 0: no limit
+  double loss = 0.0;
+  double bit_error_rate = 0.0;
+  double duplicate = 0.0;
+  double reorder = 0.0;
+  std::chrono::nanoseconds reorder_delay{0};
+};
+
+struct EmulatorConfig {
+  ChannelConfig uplink{std::chrono::milliseconds(270), std::chrono::milliseconds(20), 10e3};
+  ChannelConfig downlink{std::chrono::milliseconds(270), std::chrono::milliseconds(20), 1e6};
+  std::uint64_t seed = 1;
+};
+
+struct ChannelCounters {
+  std::uint64_t units = 0;      // entered
+  std::uint64_t delivered = 0;  // left, copies included
+  std::uint64_t bytes = 0;      // bytes delivered, delimiters excluded
+  std::uint64_t lost = 0;
+  std::uint64_t corrupted = 0;  // units with at least one bit flipped
+  std::uint64_t bits_flipped = 0;
+  std::uint64_t duplicated = 0;
+  std::uint64_t reordered = 0;  // delivered after a unit that entered later
+};
+
+class Channel {
+ public:
+  Channel(ChannelConfig config, std::uint64_t seed);
+
+  void push(std::span<const std::uint8_t> unit, EmulatorClock::time_point now);
+
+  // Calls deliver(std::span<const std::uint8_t>) for each unit due at or before now, in order.
+  template <class Deliver>
+  void deliver_due(EmulatorClock::time_point now, Deliver&& deliver) {
+    while (!queue_.empty() && queue_.front().due <= now) {
+      const Pending unit = pop();
+      deliver(std::span<const std::uint8_t>(unit.bytes));
+    }
+  }
+
+  std::optional<EmulatorClock::time_point> next_due() const;
+  const ChannelCounters& counters() const { return counters_; }
+  const ChannelConfig& config() const { return config_; }
+
+ private:
+  struct Pending {
+    EmulatorClock::time_point due;
+    std::uint64_t order;  // ties keep entry order
+    std::uint64_t index;  // entry number, for the reorder counter
+    std::vector<std::uint8_t> bytes;
+  };
+
+  double uniform();
+  bool happens(double probability);
+  void flip_bits(std::vector<std::uint8_t>& bytes);
+  void schedule(Pending unit);
+  Pending pop();
+
+  ChannelConfig config_;
+  std::mt19937_64 rng_;
+  std::vector<Pending> queue_;  // sorted by (due, order)
+  EmulatorClock::time_point link_free_{};
+  EmulatorClock::time_point last_in_order_{};
+  std::uint64_t next_order_ = 0;
+  std::uint64_t entered_ = 0;
+  std::optional<std::uint64_t> latest_delivered_;
+  ChannelCounters counters_;
+};
+
+// Splits a byte stream at 0x00 into units for a Channel, without decoding them: the emulator is a
+// wire, not a receiver. A unit longer than max_unit is passed on in pieces.
+class UnitSplitter {
+ public:
+  static constexpr std::size_t max_unit = 1024;
+
+  template <class OnUnit>
+  void feed(std::span<const std::uint8_t> bytes, OnUnit&& on_unit) {
+    for (const std::uint8_t byte : bytes) {
+      if (byte != 0) buffer_.push_back(byte);
+      if ((byte == 0 || buffer_.size() == max_unit) && !buffer_.empty()) {
+        on_unit(std::span<const std::uint8_t>(buffer_));
+        buffer_.clear();
+      }
+    }
+  }
+
+ private:
+  std::vector<std::uint8_t> buffer_;
+};
+
+}  // namespace flatfloor::link

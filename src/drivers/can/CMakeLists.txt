@@ -1,0 +1,7 @@
+# The CAN Bus interface, its SocketCAN implementation and the in-process loopback bus.
+flatfloor_library(flatfloor_can
+  SOURCES
+    error_frame.cpp
+    frame.cpp
+    loopback.cpp
+    socketcan.cpp)

@@ -1,0 +1,23 @@
+# The link: frame codec (header, words, CRC-32C, COBS, ISO-TP segmentation), messages, transports
+# (serial termios, CAN) and the TDRSS link emulator.
+flatfloor_library(flatfloor_link
+  SOURCES
+    cobs.cpp
+    config.cpp
+    crc32c.cpp
+    dissector.cpp
+    emulator.cpp
+    frame.cpp
+    isotp.cpp
+    messages.cpp
+    receiver.cpp
+    sequence.cpp
+    serial_framing.cpp
+    serial_port.cpp
+    session.cpp
+  DEPS flatfloor_types flatfloor_can)
+target_link_libraries(flatfloor_link PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+
+flatfloor_executable(flatfloor-link SOURCES tools/flatfloor_link.cpp DEPS flatfloor_link CLI11::CLI11)
+flatfloor_executable(flatfloor-link-emu SOURCES tools/flatfloor_link_emu.cpp
+  DEPS flatfloor_link CLI11::CLI11 fmt::fmt)

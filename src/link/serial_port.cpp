@@ -1,0 +1,135 @@
+#include "flatfloor/link/serial_port.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+
+#include <fmt/format.h>
+
+namespace flatfloor::link {
+
+unsigned baud_constant(int baud) {
+  static constexpr std::array<std::pair<int, speed_t>, 18> rates = {{
+      {1200, B1200},     {2400, B2400},     {4800, B4800},     {9600, B9600},
+      {19200, B19200},   {38400, B38400},   {57600, B57600},   {115200, B115200},
+      {230400, B230400}, {460800, B460800}, {500000, B500000}, {576000, B576000},
+      {921600, B921600}, {1000000, B1000000}, {1152000, B1152000}, {1500000, B1500000},
+      {2000000, B2000000}, {3000000, B3000000}}};
+  for (const auto& [rate, constant] : rates) {
+    if (rate == baud) return constant;
+  }
+  return 0;
+}
+
+SerialPort::SerialPort(SerialConfig config) : config_(std::move(config)) {
+  if (config_.device.empty()) throw std::invalid_argument("serial.device: expected a device path");
+  if (baud_constant(config_.baud) == 0) {
+    throw std::invalid_argument(fmt::format(
+        "serial.baud = {}: expected a standard rate (1200 .. 3000000, e.g. 9600, 115200)",
+        config_.baud));
+  }
+  if (config_.data_bits < 5 || config_.data_bits > 8) {
+    throw std::invalid_argument(
+        fmt::format("serial.data_bits = {}: expected 5, 6, 7 or 8", config_.data_bits));
+  }
+  if (config_.stop_bits != 1 && config_.stop_bits != 2) {
+    throw std::invalid_argument(
+        fmt::format("serial.stop_bits = {}: expected 1 or 2", config_.stop_bits));
+  }
+}
+
+SerialPort::~SerialPort() {
+  if (fd_ >= 0) close(fd_);
+}
+
+bool SerialPort::reopen() {
+  if (fd_ >= 0) close(fd_);
+  fd_ = open(config_.device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd_ < 0) {
+    last_error_ = fmt::format("{}: open: {}", config_.device, std::strerror(errno));
+    return false;
+  }
+  termios t{};
+  if (tcgetattr(fd_, &t) != 0) {
+    go_down("tcgetattr (not a terminal?)", errno);
+    return false;
+  }
+  cfmakeraw(&t);
+  t.c_cflag &= ~static_cast<tcflag_t>(CSIZE | PARENB | PARODD | CSTOPB | CRTSCTS);
+  static constexpr std::array<tcflag_t, 4> sizes = {CS5, CS6, CS7, CS8};
+  t.c_cflag |= sizes[static_cast<std::size_t>(config_.data_bits - 5)] | CLOCAL | CREAD;
+  if (config_.parity != Parity::none) t.c_cflag |= PARENB;
+  if (config_.parity == Parity::odd) t.c_cflag |= PARODD;
+  if (config_.stop_bits == 2) t.c_cflag |= CSTOPB;
+  // VMIN = 1 with O_NONBLOCK: an empty line is EAGAIN, so that a read of 0 bytes means end of file.
+  // (VMIN = 0 would return 0 for "nothing yet" and hide a hang-up.)
+  t.c_cc[VMIN] = 1;
+  t.c_cc[VTIME] = 0;
+  const auto speed = static_cast<speed_t>(baud_constant(config_.baud));
+  if (cfsetispeed(&t, speed) != 0 || cfsetospeed(&t, speed) != 0 ||
+      tcsetattr(fd_, TCSANOW, &t) != 0) {
+    go_down("tcsetattr", errno);
+    return false;
+  }
+  last_error_.clear();
+  return true;
+}
+
+void SerialPort::go_down(const char* why, int error) {
+  last_error_ = fmt::format("{}: {}: {}", config_.device, why,
+                            error != 0 ? std::strerror(error) : "end of file");
+  if (fd_ >= 0) {
+    close(fd_);
+    ++disconnects_;
+  }
+  fd_ = -1;
+}
+
+std::size_t SerialPort::read(std::span<std::uint8_t> out) {
+  if (fd_ < 0) return 0;
+  const ssize_t n = ::read(fd_, out.data(), out.size());
+  if (n > 0) return static_cast<std::size_t>(n);
+  if (n == 0) {
+    go_down("read", 0);
+  } else if (errno != EAGAIN && errno != EINTR) {
+    go_down("read", errno);
+  }
+  return 0;
+}
+
+bool SerialPort::write(std::span<const std::uint8_t> bytes, int timeout_ms) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    if (fd_ < 0) return false;
+    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
+    if (n > 0) {
+      done += static_cast<std::size_t>(n);
+      continue;
+    }
+    if (n < 0 && errno != EAGAIN && errno != EINTR) {
+      go_down("write", errno);
+      return false;
+    }
+    pollfd p{fd_, POLLOUT, 0};
+    if (poll(&p, 1, timeout_ms) <= 0) {
+      last_error_ = fmt::format("{}: write: device full for {} ms", config_.device, timeout_ms);
+      return false;
+    }
+  }
+  return true;
+}
+
+bool SerialPort::wait_readable(int timeout_ms) const {
+  if (fd_ < 0) return false;
+  pollfd p{fd_, POLLIN, 0};
+  return poll(&p, 1, timeout_ms) > 0;
+}
+
+}  // namespace flatfloor::link
