@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Every test: installs what is missing, builds with warnings as errors, runs the whole suite, then
-# the unit tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# Every test: installs what is missing, builds with warnings as errors and runs the whole suite:
+# the host tests, the SocketCAN tests and can-utils interop inside the vcan rig (real kernel CAN
+# in a qemu guest), a bounded run of each libFuzzer target, and the unit tests again under
+# AddressSanitizer + UndefinedBehaviorSanitizer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
@@ -9,8 +11,16 @@ step() { printf '\n=== %s\n' "$*"; }
 
 step "build (warnings are errors)"
 tools/build.sh build
-step "tests"
+step "tests on the host"
 ctest --test-dir build --output-on-failure -j"$(nproc)" -LE vcan
+
+step "vcan rig: its own check, the SocketCAN suite, ISO-TP interop with can-utils"
+tests/rig/check.sh
+tests/rig/vcan-run
+tests/rig/vcan-run tests/rig/isotp-interop.sh build
+
+step "fuzzers, bounded run over the checked-in corpus"
+tools/fuzz-smoke.sh
 
 step "build with AddressSanitizer + UBSan"
 tools/build.sh build-asan -DFLATFLOOR_SANITIZE=ON -DFLATFLOOR_BENCHMARKS=OFF
