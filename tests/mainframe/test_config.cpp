@@ -5,8 +5,10 @@
 
 #include <cmath>
 #include <fstream>
-#include <regex>
+#include <functional>
 #include <string>
+
+#include "temp_dir.hpp"
 
 namespace mf = flatfloor::mainframe;
 using ::testing::AllOf;
@@ -16,36 +18,17 @@ namespace {
 
 const std::filesystem::path source_dir = FLATFLOOR_SOURCE_DIR;
 
-std::string read_text(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using flatfloor::tests::read_text;
+using flatfloor::tests::replaced;
 
-// A fresh folder per test, so tests never see each other's files.
-class ConfigFiles : public ::testing::Test {
+class ConfigFiles : public flatfloor::tests::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() / "flatfloor-test-config" /
-           (std::string(info->test_suite_name()) + "." + info->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  std::filesystem::path write(const std::string& name, const std::string& text) {
-    const auto file = dir_ / name;
-    std::ofstream(file) << text;
-    return file;
-  }
+  ConfigFiles() : TempDirTest("flatfloor-test-config") {}
 
   // The shipped TOML with one line's text replaced (the line must exist).
   std::filesystem::path toml_with(const std::string& from, const std::string& to) {
-    auto text = read_text(source_dir / "config/mainframe.toml");
-    const auto at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
-    return write("mainframe.toml", text);
+    return write("mainframe.toml",
+                 replaced(read_text(source_dir / "config/mainframe.toml"), from, to));
   }
 
   // The report's .DAT folder with one file replaced.
@@ -66,8 +49,6 @@ class ConfigFiles : public ::testing::Test {
     ADD_FAILURE() << "expected a ConfigError";
     return {};
   }
-
-  std::filesystem::path dir_;
 };
 
 void expect_report_defaults(const mf::MainframeConfig& c) {
@@ -191,6 +172,7 @@ TEST_F(ConfigFiles, TomlNanInfAndOutOfRangeValues) {
       {"altitude = 200.0", "altitude = 3000.0", "mdlprm.altitude: expected an altitude in km"},
       {"major_cycle = 0.1", "major_cycle = 0.0", "mdlprm.major_cycle: expected a period"},
       {"gm = 398860.0", "gm = 0.0", "orbit.gm: expected a finite number > 0"},
+      {"mode = 1 ", "mode = 100000000000000000 ", "mdlprm.mode: expected an integer from -32768"},
       {"# orbit_rate = 0.001183776", "orbit_rate = -0.1", "orbit_rate: expected a rate"},
   };
   for (const auto& c : cases) {
@@ -226,17 +208,17 @@ TEST_F(ConfigFiles, DatRecordsTakeTheLeadingNumberAndIgnoreTheRest) {
 }
 
 TEST_F(ConfigFiles, DatTextWhereANumberBelongsNamesTheLine) {
-  const auto dir = dat_with("MDLPRM.DAT", std::regex_replace(read_text(source_dir /
-                                                                       "config/report/MDLPRM.DAT"),
-                                                            std::regex("3282.75"), "heavy"));
+  const auto dir = dat_with(
+      "MDLPRM.DAT",
+      replaced(read_text(source_dir / "config/report/MDLPRM.DAT"), "3282.75", "heavy"));
   EXPECT_THAT(error_of([&] { mf::load_dat_dir(dir); }),
               AllOf(HasSubstr("MDLPRM.DAT:10: mdlprm.mass: expected a number first on the line")));
 }
 
 TEST_F(ConfigFiles, DatOutOfRangeNamesTheLine) {
   const auto dir = dat_with(
-      "MDLPRM.DAT", std::regex_replace(read_text(source_dir / "config/report/MDLPRM.DAT"),
-                                       std::regex("\n10\tNo. of steps"), "\n0\tNo. of steps"));
+      "MDLPRM.DAT", replaced(read_text(source_dir / "config/report/MDLPRM.DAT"),
+                             "\n10\tNo. of steps", "\n0\tNo. of steps"));
   EXPECT_THAT(error_of([&] { mf::load_dat_dir(dir); }),
               HasSubstr("MDLPRM.DAT:13: mdlprm.minor_steps: expected an integer from 1 to 10000"));
 }

@@ -13,6 +13,8 @@
 #include <sys/wait.h>
 #include <vector>
 
+#include "temp_dir.hpp"
+
 using ::testing::HasSubstr;
 
 namespace {
@@ -21,10 +23,7 @@ const std::filesystem::path source_dir = FLATFLOOR_SOURCE_DIR;
 const std::filesystem::path binary = std::filesystem::path(FLATFLOOR_BINARY_DIR) / "bin" /
                                      "flatfloor-mainframe";
 
-std::string read_text(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using flatfloor::tests::read_text;
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;
@@ -46,15 +45,9 @@ struct Outcome {
   std::string err;
 };
 
-class MainframeCli : public ::testing::Test {
+class MainframeCli : public flatfloor::tests::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() / "flatfloor-test-cli" / info->name();
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
+  MainframeCli() : TempDirTest("flatfloor-test-cli") {}
 
   Outcome run(const std::string& args) {
     const auto out = dir_ / "stdout", err = dir_ / "stderr";
@@ -62,13 +55,6 @@ class MainframeCli : public ::testing::Test {
     const int raw = std::system(command.c_str());
     return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, read_text(out), read_text(err)};
   }
-
-  std::filesystem::path write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-    return dir_ / name;
-  }
-
-  std::filesystem::path dir_;
 };
 
 const std::string header =

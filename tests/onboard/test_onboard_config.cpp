@@ -10,6 +10,8 @@
 #include <sstream>
 #include <string>
 
+#include "temp_dir.hpp"
+
 namespace flatfloor::onboard {
 namespace {
 
@@ -18,36 +20,16 @@ using ::testing::HasSubstr;
 
 const std::filesystem::path source_dir = FLATFLOOR_SOURCE_DIR;
 
-std::string read_text(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using tests::read_text;
 
-// A fresh folder per test, so tests never see each other's files.
-class VehicleConfigFiles : public ::testing::Test {
+class VehicleConfigFiles : public tests::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() / "flatfloor-test-onboard-config" /
-           (std::string(info->test_suite_name()) + "." + info->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  std::filesystem::path write(const std::string& name, const std::string& text) {
-    const auto file = dir_ / name;
-    std::ofstream(file) << text;
-    return file;
-  }
+  VehicleConfigFiles() : TempDirTest("flatfloor-test-onboard-config") {}
 
   // The shipped TOML with one piece of text replaced (it must exist).
   std::filesystem::path toml_with(const std::string& from, const std::string& to) {
-    auto text = read_text(source_dir / "config/vehicle.toml");
-    const auto at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
-    return write("vehicle.toml", text);
+    return write("vehicle.toml",
+                 tests::replaced(read_text(source_dir / "config/vehicle.toml"), from, to));
   }
 
   static std::string error_of(const std::function<void()>& load) {
@@ -63,8 +45,6 @@ class VehicleConfigFiles : public ::testing::Test {
     const auto file = toml_with(from, to);
     return error_of([&] { load_vehicle_config(file); });
   }
-
-  std::filesystem::path dir_;
 };
 
 // INITOM.DAT for the defaults, one record per line as INITOM's READs take them.

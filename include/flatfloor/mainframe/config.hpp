@@ -5,9 +5,10 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <string_view>
+
+#include "flatfloor/config/error.hpp"
 
 namespace flatfloor::mainframe {
 
@@ -65,10 +66,7 @@ struct MainframeConfig {
 };
 
 // Every config problem: the message names the file, the line or key, and what was expected.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using ConfigError = config::ConfigError;
 
 // Orbit rate from altitude as ANGFRE computes it, rad/s.
 double orbit_rate_from_altitude(double altitude_km, const OrbitConstants& orbit);
