@@ -30,7 +30,64 @@ double side_limit(int thrusters_per_side, const VehicleConfig& c) {
   return thrusters_per_side * c.thrust * c.major_cycle;
 }
 
+// The profile law's shape. Braking at half the authority leaves room for the yaw couple's share
+// of each side (a third, see profile_impulses) and for thrust that falls short. The final
+// approach is exponential with a time constant of 5 s, so that the speed on entering the deadband
+// is small (EPSL / 5 s) and the base coasts slowly once every axis is inside; and at least 10
+// major cycles, so that at long cycles each cycle still takes only a tenth of the remaining error.
+constexpr double braking_share = 0.5;
+constexpr double approach_time = 5.0;  // s
+constexpr double approach_cycles = 10.0;
+
+// What THRSTR asks of CTRLW: the impulse in the floor frame (N s) and the angular impulse (N m s).
+struct Demand {
+  Eigen::Vector2d floor_impulse;
+  double torque = 0.0;
+};
+
+// Position mode, control_law = report: G's firing time along each axis (ch. 4.1).
+Demand report_impulses(const VehicleState& state, const CommandValues& command,
+                       const VehicleConfig& c) {
+  const auto& p = state.position;
+  const auto& v = state.velocity;
+  const auto& cmd = command.value;
+  const double a = std::min(acceleration_x(c), acceleration_y(c));
+  const double alpha = angular_acceleration(c);
+  const double t = c.major_cycle;
+  const double tq = firing_time(v[yaw], wrap_angle(cmd[yaw] - p[yaw]), alpha, t);
+  return {Eigen::Vector2d(firing_time(v[x], cmd[x] - p[x], a, t),
+                         firing_time(v[y], cmd[y] - p[y], a, t)) *
+              (c.mass * a),
+          std::abs(tq) < negligible ? 0.0 : c.jzz * alpha * tq};
+}
+
+// Position mode, control_law = profile. Translation plans with a = min(ACC), every thruster of a
+// pair; yaw with G's alpha, one thruster couple of the X pair (line 7911), so that the torque
+// takes at most one of each side's NTHR thrusters and translation keeps the rest.
+Demand profile_impulses(const VehicleState& state, const CommandValues& command,
+                        const VehicleConfig& c) {
+  const auto& p = state.position;
+  const auto& v = state.velocity;
+  const auto& cmd = command.value;
+  const double a = std::min(acceleration_x(c), acceleration_y(c));
+  const double alpha = angular_acceleration(c);
+  const double t = c.major_cycle;
+  return {Eigen::Vector2d(profile_velocity_change(v[x], cmd[x] - p[x], a, t),
+                         profile_velocity_change(v[y], cmd[y] - p[y], a, t)) *
+              c.mass,
+          c.jzz * profile_velocity_change(v[yaw], wrap_angle(cmd[yaw] - p[yaw]), alpha, t)};
+}
+
 }  // namespace
+
+double profile_velocity_change(double velocity, double displacement, double acceleration,
+                               double major_cycle) {
+  const double d = std::abs(displacement);
+  const double speed = std::min(std::sqrt(2.0 * braking_share * acceleration * d),
+                                d / std::max(approach_time, approach_cycles * major_cycle));
+  const double most = acceleration * major_cycle;
+  return std::clamp(std::copysign(speed, displacement) - velocity, -most, most);
+}
 
 double firing_time(double velocity, double displacement, double acceleration,
                    double major_cycle) {
@@ -145,25 +202,17 @@ JetBuffer jet_buffer(const FiringTable& x_table, const FiringTable& y_table) {
 
 BodyImpulses thruster_impulses(const VehicleState& state, const CommandValues& command,
                                const VehicleConfig& c) {
-  const auto& p = state.position;
   const auto& v = state.velocity;
   const auto& cmd = command.value;
-  Eigen::Vector2d floor_impulse;
-  double torque = 0.0;
-  if (command.mode == CommandMode::rate) {
-    floor_impulse = {c.mass * (cmd[x] - v[x]) / 2.0, c.mass * (cmd[y] - v[y]) / 2.0};
-    torque = c.jzz * (cmd[yaw] - v[yaw]) / 2.0;
-  } else {
-    const double a = std::min(acceleration_x(c), acceleration_y(c));
-    const double alpha = angular_acceleration(c);
-    const double t = c.major_cycle;
-    const double tq = firing_time(v[yaw], wrap_angle(cmd[yaw] - p[yaw]), alpha, t);
-    floor_impulse = Eigen::Vector2d(firing_time(v[x], cmd[x] - p[x], a, t),
-                                    firing_time(v[y], cmd[y] - p[y], a, t)) *
-                    (c.mass * a);
-    torque = std::abs(tq) < negligible ? 0.0 : c.jzz * alpha * tq;
-  }
-  return control_law(torque, floor_to_body(floor_impulse, p[yaw]), c);
+  Demand demand;
+  if (command.mode == CommandMode::rate)
+    demand = {Eigen::Vector2d(c.mass * (cmd[x] - v[x]) / 2.0, c.mass * (cmd[y] - v[y]) / 2.0),
+              c.jzz * (cmd[yaw] - v[yaw]) / 2.0};
+  else if (c.control_law == ControlLaw::report)
+    demand = report_impulses(state, command, c);
+  else
+    demand = profile_impulses(state, command, c);
+  return control_law(demand.torque, floor_to_body(demand.floor_impulse, state.position[yaw]), c);
 }
 
 FiringTables firing_tables(const BodyImpulses& impulses, const VehicleConfig& c) {

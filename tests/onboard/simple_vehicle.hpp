@@ -23,6 +23,8 @@ inline VehicleConfig simple_vehicle() {
   c.mtrpcl = {1e-3, 1e-3, 1e-3};
   c.daccal = {100.0, 200.0, 200.0};
   c.z_limit = 0.5;
+  c.control_law = ControlLaw::report;  // the hand-worked cases are ch. 4.1's G
+  c.epsl = 0.005;                      // the hand-worked deadband cases use 5 mm
   return c;
 }
 

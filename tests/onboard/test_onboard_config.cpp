@@ -50,7 +50,7 @@ class VehicleConfigFiles : public tests::TempDirTest {
 // INITOM.DAT for the defaults, one record per line as INITOM's READs take them.
 std::string default_initom_dat(int nthrx = 3) {
   std::ostringstream out;
-  for (double v : {1132.77, 0.1, 452.95, 13.345, 0.8128, 0.7874, 0.005, 0.005, 1000.0, 10000.0})
+  for (double v : {1132.77, 0.1, 452.95, 13.345, 0.8128, 0.7874, 0.0025, 0.005, 1000.0, 10000.0})
     out << v << "\n";
   out << nthrx << "\n3\n6\n1000.0\n1000.0\n";
   const auto pairs = [&](double a, double b) {
@@ -145,7 +145,7 @@ TEST_F(VehicleConfigFiles, OutOfRangeSaysTheRange) {
               AllOf(HasSubstr("initom.frtbly[0]"), HasSubstr("from 1 to 40, got 41")));
   EXPECT_THAT(toml_error("link_watchdog_cycles = 3", "link_watchdog_cycles = 0"),
               AllOf(HasSubstr("executive.link_watchdog_cycles"), HasSubstr("from 1 to 1000")));
-  EXPECT_THAT(toml_error("epsl = 0.005", "epsl = -0.005"),
+  EXPECT_THAT(toml_error("epsl = 0.0025", "epsl = -0.005"),
               HasSubstr("expected a finite number >= 0"));
 }
 

@@ -53,6 +53,35 @@ TEST(FiringTime, OvershootBeyondOneCycleBrakesUntilBackAtTheTarget) {
   EXPECT_NEAR(firing_time(2.0, 0.0, 2.0, 1.0), -2.0, tight);
 }
 
+// ---- The profile law (control_law = profile): a = 2, T = 1, so tau = max(5 s, 10 T) = 10 s ----
+
+TEST(ProfileVelocityChange, FarAwayTheSpeedIsTheBrakingCurveAtHalfTheAuthority) {
+  // 1000 m to go: sqrt(2 * 1 * 1000) = 44.7 m/s < 1000 / 10; from 44 m/s, ask 0.72 m/s more.
+  EXPECT_NEAR(profile_velocity_change(44.0, 1000.0, 2.0, 1.0), std::sqrt(2000.0) - 44.0, tight);
+  EXPECT_NEAR(profile_velocity_change(-44.0, -1000.0, 2.0, 1.0), 44.0 - std::sqrt(2000.0), tight);
+}
+
+TEST(ProfileVelocityChange, NearTheTargetTheApproachIsExponential) {
+  // 2 m to go: sqrt(4) = 2 m/s > 2 / 10 = 0.2 m/s; from rest, 0.2 m/s.
+  EXPECT_NEAR(profile_velocity_change(0.0, 2.0, 2.0, 1.0), 0.2, tight);
+  EXPECT_NEAR(profile_velocity_change(0.0, -2.0, 2.0, 1.0), -0.2, tight);
+  // At 0.1 s cycles the time constant is the 5 s floor: 0.05 m to go, 0.01 m/s.
+  EXPECT_NEAR(profile_velocity_change(0.0, 0.05, 2.0, 0.1), 0.01, tight);
+}
+
+TEST(ProfileVelocityChange, OnTheTargetAtRestNothingIsAsked) {
+  EXPECT_EQ(profile_velocity_change(0.0, 0.0, 2.0, 1.0), 0.0);
+  // On the target but moving: stop.
+  EXPECT_NEAR(profile_velocity_change(0.5, 0.0, 2.0, 1.0), -0.5, tight);
+}
+
+TEST(ProfileVelocityChange, NeverMoreThanOneCycleOfThrust) {
+  // 1000 m away at rest wants 44.7 m/s; one cycle gives a T = 2 m/s.
+  EXPECT_DOUBLE_EQ(profile_velocity_change(0.0, 1000.0, 2.0, 1.0), 2.0);
+  // Rushing past at 10 m/s: full braking, no more.
+  EXPECT_DOUBLE_EQ(profile_velocity_change(10.0, -1.0, 2.0, 1.0), -2.0);
+}
+
 // ---- CHECK ----
 
 TEST(CheckThrustLimit, AntiparallelImpulsesAreClippedEach) {
@@ -297,6 +326,53 @@ TEST(ThrusterImpulses, YawImpulseIsTheOnePlannedByG) {
   CommandValues cmd;
   cmd.value[yaw] = 0.075;
   EXPECT_NEAR(torque_of(thruster_impulses(s, cmd, c), c), 5.0, 1e-9);
+}
+
+TEST(ThrusterImpulses, TheProfileLawAimsAtRestNotAtTheTarget) {
+  // 0.15 m from rest (the report's case below fires 20 N s): the profile asks 0.15 / 10 =
+  // 0.015 m/s, 1.5 N s, split evenly over the X pair.
+  auto c = simple_vehicle();
+  c.control_law = ControlLaw::profile;
+  VehicleState s;
+  CommandValues cmd;
+  cmd.value[x] = 0.15;
+  const auto b = thruster_impulses(s, cmd, c);
+  EXPECT_NEAR(b.x.f1, 0.75, 1e-9);
+  EXPECT_NEAR(b.x.f2, 0.75, 1e-9);
+  // Already at 0.015 m/s toward it: nothing more to do.
+  s.velocity[x] = 0.015;
+  const auto coast = thruster_impulses(s, cmd, c);
+  EXPECT_NEAR(coast.x.f1 + coast.x.f2, 0.0, 1e-9);
+}
+
+TEST(ThrusterImpulses, TheProfileLawsYawTakesOneThrusterCoupleAtMost) {
+  // 3 rad to go from rest: the profile wants 0.3 rad/s; one cycle of the X couple gives
+  // alpha T = 0.2 rad/s, J alpha T = 10 N m s (on the X pair one of a side's two thrusters). No
+  // translation, so case 1: the Y pair takes it, FY1 = 10 / (2 * 1) = 5, FY2 = -5.
+  auto c = simple_vehicle();
+  c.control_law = ControlLaw::profile;
+  VehicleState s;
+  CommandValues cmd;
+  cmd.value[yaw] = 3.0;
+  const auto b = thruster_impulses(s, cmd, c);
+  EXPECT_NEAR(torque_of(b, c), 10.0, 1e-9);
+  EXPECT_NEAR(b.y.f1, 5.0, 1e-9);
+  EXPECT_NEAR(b.y.f2, -5.0, 1e-9);
+  EXPECT_NEAR(b.x.f1, 0.0, 1e-9);
+}
+
+TEST(ThrusterImpulses, RateModeIsTheSameUnderEitherLaw) {
+  auto c = simple_vehicle();
+  VehicleState s;
+  CommandValues cmd;
+  cmd.mode = CommandMode::rate;
+  cmd.value[x] = 0.2;
+  cmd.value[yaw] = 0.4;
+  const auto report = thruster_impulses(s, cmd, c);
+  c.control_law = ControlLaw::profile;
+  const auto profile = thruster_impulses(s, cmd, c);
+  EXPECT_EQ(report.x.f1, profile.x.f1);
+  EXPECT_EQ(report.x.f2, profile.x.f2);
 }
 
 }  // namespace

@@ -20,6 +20,14 @@ namespace flatfloor::onboard {
 // within the cycle (or, braking, cannot be stopped at in time).
 double firing_time(double velocity, double displacement, double acceleration, double major_cycle);
 
+// The profile law along one axis (control_law = profile): the signed velocity change for this
+// major cycle that puts the base on a speed profile toward `displacement` ahead, one that
+// arrives at rest: min(sqrt(2 (a / 2) d), d / tau) at d to go, braking at half of `acceleration`
+// (> 0) and with tau = max(5 s, 10 major cycles) near the target. At most `acceleration` times
+// `major_cycle`: never more than one cycle of the planned thrust can give.
+double profile_velocity_change(double velocity, double displacement, double acceleration,
+                               double major_cycle);
+
 // Impulses of the two sides of one thruster axis: side 1 at lever arm +L, side 2 at -L, so the
 // pair gives a force f1 + f2 and a torque (f1 - f2) * L. A negative impulse fires the reverse
 // thrusters.
@@ -72,8 +80,9 @@ void fill_firing_table(FiringTable& table, SidePair pair, int thrusters_per_side
 // FIRE/LDBUF: the jet buffer of both tables (channels not in a table stay zero).
 JetBuffer jet_buffer(const FiringTable& x_table, const FiringTable& y_table);
 
-// THRSTR up to CTRLW: the impulses that drive yaw, x and y to the command (position mode) or
-// halve their rate errors (rate mode). Any NaN in the inputs propagates to the result.
+// THRSTR up to CTRLW: the impulses that drive yaw, x and y to the command (position mode, with
+// the config's control law) or halve their rate errors (rate mode). Any NaN in the inputs
+// propagates to the result.
 BodyImpulses thruster_impulses(const VehicleState& state, const CommandValues& command,
                                const VehicleConfig& c);
 

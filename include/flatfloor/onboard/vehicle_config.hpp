@@ -7,8 +7,9 @@
 #include <array>
 #include <cstddef>
 #include <filesystem>
-#include <stdexcept>
 #include <string>
+
+#include "flatfloor/config/error.hpp"
 
 namespace flatfloor::onboard {
 
@@ -25,6 +26,11 @@ constexpr int jet_channel_count = 40;  // JETBUF(40)
 // Where the executive takes x, y and yaw rates from (ch. 4.5, line 1136: both were tried).
 enum class RateSource { navigation, inertial };
 
+// THRSTR's position-mode law: the report's (G aims at the target by the end of the cycle,
+// whatever the speed there) or a speed profile that arrives at rest (docs/onboard.md, "Closed
+// loop and the control law").
+enum class ControlLaw { report, profile };
+
 struct VehicleConfig {
   // ---- INITOM.DAT, in its record order ----
   double mass = 1132.77;      // MASS, kg
@@ -33,7 +39,7 @@ struct VehicleConfig {
   double thrust = 13.345;     // THRUST of one thruster, N
   double lx = 0.8128;         // LX, m: lever arm of the X thrusters about the c.g.
   double ly = 0.7874;         // LY, m: lever arm of the Y thrusters
-  double epsl = 0.005;        // EPSL, m: position deadband of X, Y, Z
+  double epsl = 0.0025;       // EPSL, m: position deadband of X, Y, Z (docs/onboard.md)
   double epsa = 0.005;        // EPSA, rad: attitude deadband of yaw, pitch, roll
   double ul = 1000.0;         // UL, words per m (the link's word scaling)
   double ua = 10000.0;        // UA, words per rad
@@ -77,15 +83,13 @@ struct VehicleConfig {
   std::array<double, motor_count> stopped_rate{0.005, 0.005, 0.005};
   int link_watchdog_cycles = 3;       // K: major cycles without a valid command -> safe hold
   RateSource rate_source = RateSource::navigation;
+  ControlLaw control_law = ControlLaw::profile;
 
   bool operator==(const VehicleConfig&) const = default;
 };
 
 // Every config problem: the message names the file, the line or key, and what was expected.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using ConfigError = config::ConfigError;
 
 // The project's format (TOML, documented in config/vehicle.toml). Every key is required; an
 // unknown key, a wrong type, NaN/inf or an out-of-range value is a ConfigError.
