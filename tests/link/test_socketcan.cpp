@@ -5,9 +5,14 @@
 //   tests/rig/vcan-run build/bin/test_socketcan
 
 #include <gtest/gtest.h>
+#include <linux/can.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <system_error>
@@ -186,6 +191,95 @@ TEST_F(SocketCan, FullTransmitQueueNeverBlocksAndIsAccounted) {
               static_cast<unsigned long long>(burst), static_cast<unsigned long long>(c.sent),
               static_cast<unsigned long long>(c.tx_retries),
               static_cast<unsigned long long>(c.tx_dropped));
+}
+
+// The kernel refuses a CAN frame with ENOBUFS only when a queueing discipline drops it on enqueue:
+// can_send() returns net_xmit_errno(NET_XMIT_DROP). vcan's own qdisc is noqueue, which never
+// fills (the burst above), so this fixture shapes vcan1 with a token bucket whose bucket and queue
+// hold one 16-byte frame each (CAN_MTU) at 8 kbit/s: one frame every 16 ms gets through, the rest
+// are dropped. Deleting the root qdisc gives vcan1 back its noqueue. Needs sch_tbf in the guest
+// (tests/rig/prepare.sh's modules) and root for tc.
+class SocketCanFullQueue : public SocketCan {
+ protected:
+  void SetUp() override {
+    SocketCan::SetUp();
+    if (HasFatalFailure()) return;
+    ASSERT_NO_FATAL_FAILURE(tc("qdisc replace dev vcan1 root tbf rate 8kbit burst 16 limit 16"));
+    shaped_ = true;
+    sender = std::make_unique<SocketCanBus>("vcan1");
+  }
+
+  void TearDown() override {
+    if (shaped_) unshape();
+  }
+
+  void unshape() {
+    shaped_ = false;
+    tc("qdisc del dev vcan1 root");
+  }
+
+  static void tc(const std::string& arguments) {
+    const std::string command = "tc " + arguments;
+    const int status = std::system(command.c_str());
+    ASSERT_EQ(status, 0) << command << " failed (wait status " << status
+                         << "): needs root and sch_tbf, which the rig loads (tests/rig/prepare.sh's "
+                            "modules; a rig cache from before it: rm build/rig/kernel-*/complete)";
+  }
+
+  std::unique_ptr<SocketCanBus> sender;  // on vcan1; the fixture's `other` listens there
+
+ private:
+  bool shaped_ = false;
+};
+
+TEST_F(SocketCanFullQueue, KernelEnobufsIsRetriedBoundedlyThenCountedAsDropped) {
+  constexpr std::uint64_t burst = 200;
+  for (std::uint64_t i = 0; i < burst; ++i) {
+    ASSERT_NE(sender->send(data_frame(0x100)), SendStatus::error) << "frame " << i;
+  }
+  const BusCounters c = sender->counters();
+  std::printf("tbf-shaped burst of %llu: %llu sent, %llu retries, %llu dropped\n",
+              static_cast<unsigned long long>(burst), static_cast<unsigned long long>(c.sent),
+              static_cast<unsigned long long>(c.tx_retries),
+              static_cast<unsigned long long>(c.tx_dropped));
+  // Every call came back with its frame accounted exactly once: none blocked, none vanished.
+  EXPECT_EQ(c.sent + c.tx_dropped, burst);
+  // The first frame leaves on the bucket's token and the second waits in the one-frame queue.
+  EXPECT_GE(c.sent, 2U);
+  EXPECT_GT(c.tx_dropped, 0U) << "the full queue was never hit";
+  // A dropped frame used up exactly its retries; a frame that got in after waiting used fewer.
+  EXPECT_GE(c.tx_retries, c.tx_dropped * SocketCanBus::max_send_retries);
+  EXPECT_LE(c.tx_retries, burst * SocketCanBus::max_send_retries);
+
+  // What the kernel answers underneath: at most one frame fits (a token or the queue's slot), so
+  // writes straight on the socket soon fail, and with ENOBUFS (a full send buffer would be EAGAIN).
+  can_frame raw{};
+  raw.can_id = 0x100;
+  std::uint64_t raw_sent = 0;
+  int raw_errno = 0;
+  for (int i = 0; i < 100 && raw_errno == 0; ++i) {
+    if (write(sender->fd(), &raw, sizeof raw) == static_cast<ssize_t>(sizeof raw)) {
+      ++raw_sent;
+    } else {
+      raw_errno = errno;
+    }
+  }
+  EXPECT_EQ(raw_errno, ENOBUFS) << std::strerror(raw_errno);
+
+  // The kernel echoes a frame to the bus's other sockets only once the qdisc took it: the listener
+  // sees exactly the frames counted as sent, none of those counted as dropped.
+  EXPECT_EQ(drain(*other, c.sent + raw_sent).size(), c.sent + raw_sent);
+
+  ASSERT_NO_FATAL_FAILURE(unshape());
+  constexpr std::uint64_t after = 10;
+  for (std::uint64_t i = 0; i < after; ++i) {
+    ASSERT_EQ(sender->send(data_frame(0x101)), SendStatus::sent);
+  }
+  const BusCounters restored = sender->counters();
+  EXPECT_EQ(restored.sent, c.sent + after);
+  EXPECT_EQ(restored.tx_retries, c.tx_retries) << "noqueue never refuses";
+  EXPECT_EQ(restored.tx_dropped, c.tx_dropped);
+  EXPECT_EQ(drain(*other, after).size(), after);
 }
 
 TEST_F(SocketCan, IsoTpLinkFrameCrossesTheKernelBus) {

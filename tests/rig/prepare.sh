@@ -14,7 +14,7 @@ cache=${FLATFLOOR_RIG_CACHE:-$project/build/rig}
 export PATH=$PATH:/usr/sbin:/sbin  # modprobe, depmod
 
 # modprobe resolves their dependencies (can-dev, virtio, virtio_ring, 9pnet, netfs, fscache, ...).
-modules=(virtio_pci 9pnet_virtio 9p can can-raw can-dev vcan vxcan can-isotp can-bcm can-gw)
+modules=(virtio_pci 9pnet_virtio 9p can can-raw can-dev vcan vxcan can-isotp can-bcm can-gw sch_tbf)
 
 die() { echo "vcan-rig prepare: $*" >&2; exit 1; }
 
@@ -63,7 +63,8 @@ trap 'rm -rf "${temps[@]}"' EXIT
 exec 9>"$cache/.lock"
 flock 9  # several vcan-run at once must not build the same cache entry twice
 
-if [ ! -f "$kdir/complete" ]; then
+# The entry records the module list it was built with, so adding a module rebuilds it.
+if [ "$(cat "$kdir/complete" 2>/dev/null)" != "${modules[*]}" ]; then
   tmp=$(mktemp -d "$cache/.kernel-$kver.XXXXXX")
   temps+=("$tmp")
   if [ -f "/boot/vmlinuz-$kver" ] && [ -f "/lib/modules/$kver/modules.dep" ]; then
@@ -101,7 +102,7 @@ if [ ! -f "$kdir/complete" ]; then
     cp "$path" "$tmp/kernel/modules/$name"
     echo "$name" >>"$tmp/kernel/load-order"
   done <<<"$deps"
-  touch "$tmp/kernel/complete"
+  echo "${modules[*]}" >"$tmp/kernel/complete"
   rm -rf "$kdir"
   mv "$tmp/kernel" "$kdir"
 fi
