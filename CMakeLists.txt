@@ -13,6 +13,13 @@ option(FLATFLOOR_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(FLATFLOOR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FLATFLOOR_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
 option(FLATFLOOR_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+# The vehicle's build (cmake/toolchains/aarch64-linux-gnu.cmake forces it): the on-board executive,
+# the link and config code it links, and their unit tests; nothing that needs the mainframe's or
+# the benchmarks' compiled dependencies.
+option(FLATFLOOR_ONBOARD_ONLY "Build only flatfloor-onboard, what it links and their unit tests" OFF)
+if(FLATFLOOR_ONBOARD_ONLY)
+  set(FLATFLOOR_BENCHMARKS OFF CACHE BOOL "" FORCE)
+endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -22,14 +29,25 @@ include(cmake/FlatfloorOptions.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
-find_package(tomlplusplus REQUIRED)
-find_package(fmt REQUIRED)
+if(CMAKE_CROSSCOMPILING)
+  include(cmake/toolchains/header-only-packages.cmake)
+else()
+  find_package(tomlplusplus REQUIRED)
+  find_package(fmt REQUIRED)
+endif()
 
 add_subdirectory(src)
 
 include(CTest)
 if(BUILD_TESTING)
-  find_package(GTest REQUIRED)
+  if(CMAKE_CROSSCOMPILING)
+    # Debian's libgtest-dev is built for the host only; its sources (package googletest) build
+    # for any target, and define the same GTest:: targets.
+    set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+    add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+  else()
+    find_package(GTest REQUIRED)
+  endif()
   add_subdirectory(tests)
 endif()
 if(FLATFLOOR_BENCHMARKS)

@@ -16,8 +16,10 @@ flatfloor_library(flatfloor_link
     serial_port.cpp
     session.cpp
   DEPS flatfloor_types flatfloor_can)
-target_link_libraries(flatfloor_link PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+# Header-only fmt, and toml++ header-only through flatfloor_config, so that the link builds for
+# the vehicle as well (Debian's compiled fmt and toml++ are for the build host only).
+target_link_libraries(flatfloor_link PRIVATE fmt::fmt-header-only flatfloor_config)
 
 flatfloor_executable(flatfloor-link SOURCES tools/flatfloor_link.cpp DEPS flatfloor_link CLI11::CLI11)
 flatfloor_executable(flatfloor-link-emu SOURCES tools/flatfloor_link_emu.cpp
-  DEPS flatfloor_link CLI11::CLI11 fmt::fmt)
+  DEPS flatfloor_link CLI11::CLI11 fmt::fmt-header-only)

@@ -11,10 +11,11 @@ flatfloor_library(flatfloor_onboard
     thrusters.cpp
     update.cpp
     vehicle_config.cpp
-  DEPS flatfloor_types Eigen3::Eigen)
+  DEPS flatfloor_config flatfloor_types Eigen3::Eigen)
 target_link_libraries(flatfloor_onboard PRIVATE fmt::fmt-header-only)
-# Debian's tomlplusplus::tomlplusplus links its x86-64 shared library; the header-only mode needs
-# nothing but the headers, which an aarch64 build can use as they are.
-get_target_property(toml_include tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
-target_include_directories(flatfloor_onboard SYSTEM PRIVATE ${toml_include})
-target_compile_definitions(flatfloor_onboard PRIVATE TOML_HEADER_ONLY=1)
+# The executive's device interfaces as a header-only target: the drivers and the node emulators
+# need their types (include/flatfloor/onboard/devices.hpp) but not the executive's library.
+add_library(flatfloor_onboard_devices INTERFACE)
+target_include_directories(flatfloor_onboard_devices INTERFACE ${PROJECT_SOURCE_DIR}/include)
+
+add_subdirectory(app)

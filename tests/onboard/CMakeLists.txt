@@ -10,3 +10,12 @@ if(NOT FLATFLOOR_SANITIZE)
   flatfloor_test(test_onboard_allocation SOURCES test_onboard_allocation.cpp
                  DEPS flatfloor_onboard LABELS unit)
 endif()
+# The executive against the plant's rigid-body model (the plant is not part of the vehicle's build).
+if(TARGET flatfloor_plant_in_process)
+  flatfloor_test(test_closed_loop SOURCES test_closed_loop.cpp DEPS flatfloor_plant_in_process
+                 LABELS unit)
+endif()
+# flatfloor-onboard's core on a pty link, the test as the mainframe.
+flatfloor_test(test_onboard_runner SOURCES test_onboard_runner.cpp
+               DEPS flatfloor_onboard_runner GTest::gmock LABELS unit)
+target_link_libraries(test_onboard_runner PRIVATE util)

@@ -1,0 +1,17 @@
+# The flatfloor-onboard program: its core (run_onboard, the link transports, the lockstep clock,
+# the real-time settings) as a library the tests drive in-process, and thin mains. Standard
+# library, Linux, Eigen, header-only fmt and the project's own code only, so that it builds for
+# the vehicle's board (tools/aarch64-test.sh).
+flatfloor_library(flatfloor_onboard_runner
+  SOURCES
+    link_transport.cpp
+    lockstep_clock.cpp
+    realtime.cpp
+    runner.cpp
+  DEPS flatfloor_onboard flatfloor_link flatfloor_can)
+target_link_libraries(flatfloor_onboard_runner PRIVATE fmt::fmt-header-only)
+
+flatfloor_executable(flatfloor-onboard SOURCES main.cpp device_factory.cpp
+  DEPS flatfloor_onboard_runner flatfloor_drivers CLI11::CLI11)
+flatfloor_executable(flatfloor-onboard-latency SOURCES latency_main.cpp
+  DEPS flatfloor_onboard_runner CLI11::CLI11)

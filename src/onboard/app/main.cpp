@@ -1,0 +1,152 @@
+// flatfloor-onboard: TOM-B's executive on the vehicle (docs/onboard.md). Loads the vehicle data
+// and the link config, opens the devices and the link, applies the real-time settings asked for,
+// and hands over to run_onboard.
+
+#include <csignal>
+
+#include <atomic>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "device_factory.hpp"
+#include "flatfloor/can/socketcan.hpp"
+#include "flatfloor/onboard/lockstep_clock.hpp"
+#include "flatfloor/onboard/realtime.hpp"
+#include "flatfloor/onboard/runner.hpp"
+
+namespace {
+
+using namespace flatfloor::onboard;
+namespace link = flatfloor::link;
+
+std::atomic<bool> terminate_requested{false};
+
+extern "C" void on_terminate(int) { terminate_requested = true; }
+
+struct Options {
+  std::string config;
+  std::string link_config;
+  std::string transport = "serial";
+  std::string device;
+  std::string interface;
+  std::string devices = "can";
+  std::string devices_interface = "can0";
+  std::optional<double> period;
+  RealtimeOptions realtime;
+  bool lockstep = false;
+};
+
+// Lockstep: each line on stdin is one major cycle of the simulation's clock; "cycle K" on stdout
+// says the executive has finished it. End of input ends the run as SIGTERM does.
+void drive_from_stdin(LockstepClock& clock, std::chrono::nanoseconds period) {
+  std::string line;
+  std::chrono::nanoseconds t{0};
+  long cycle = 0;
+  while (std::getline(std::cin, line)) {
+    t += period;
+    clock.advance_to(t);
+    if (!clock.wait_until_idle(std::chrono::seconds(10))) break;
+    std::cout << "cycle " << ++cycle << std::endl;
+  }
+  terminate_requested = true;
+  clock.release();
+}
+
+int run(const Options& o) {
+  auto vehicle = load_vehicle_config(o.config);
+  auto link_config = o.link_config.empty() ? link::LinkConfig{} : link::load_link_config(o.link_config);
+  const std::string link_source = o.link_config.empty() ? "the built-in link defaults" : o.link_config;
+  if (!o.device.empty()) link_config.serial.device = o.device;
+  if (!o.interface.empty()) link_config.can.interface = o.interface;
+  if (o.period) {
+    // Both ends run the same major cycle: the period goes into the hello, in whole milliseconds.
+    // 1e-6 ms: the decimal a person types is not exactly 1000 times a double.
+    const double ms = std::round(*o.period * 1000.0);
+    if (!(ms >= 1.0 && ms <= 65535.0) || std::abs(*o.period * 1000.0 - ms) > 1e-6) {
+      std::cerr << "flatfloor-onboard: --period " << *o.period
+                << ": expected whole milliseconds from 0.001 to 65.535 s\n";
+      return 2;
+    }
+    vehicle.major_cycle = *o.period;
+    link_config.major_cycle_ms = static_cast<std::uint16_t>(ms);
+    validate(vehicle, o.config + " with --period");
+  }
+  if (auto mismatch = config_mismatch(vehicle, o.config, link_config, link_source)) {
+    std::cerr << "flatfloor-onboard: " << *mismatch << '\n';
+    return 2;
+  }
+
+  const auto devices = make_devices(o.devices, o.devices_interface, vehicle);
+  if (auto refused = apply_realtime(o.realtime)) {
+    std::cerr << "flatfloor-onboard: " << *refused << '\n';
+    return 2;
+  }
+
+  std::unique_ptr<flatfloor::can::SocketCanBus> bus;
+  std::unique_ptr<LinkTransport> transport;
+  if (o.transport == "serial") {
+    transport = std::make_unique<SerialTransport>(link_config.serial, link_config.reconnect_interval);
+  } else {
+    bus = std::make_unique<flatfloor::can::SocketCanBus>(link_config.can.interface);
+    transport = std::make_unique<CanTransport>(*bus, link_config.isotp(link::Role::tom_b));
+  }
+
+  std::signal(SIGTERM, on_terminate);
+  std::signal(SIGINT, on_terminate);
+  MonotonicClock monotonic;
+  CycleClock* clock = &monotonic;
+  if (o.lockstep) {
+    // Never freed: the stdin thread may still hold it while the process exits.
+    auto* lockstep = new LockstepClock;
+    const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(vehicle.major_cycle));
+    std::thread(drive_from_stdin, std::ref(*lockstep), period).detach();
+    clock = lockstep;
+  }
+  const RunResult result =
+      run_onboard(RunContext{vehicle, link_config, *transport, devices->devices(), *clock,
+                             &terminate_requested, std::cerr, devices.get()});
+  return exit_status(result);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flatfloor-onboard: TOM-B's executive, one major cycle per period (docs/onboard.md)"};
+  Options o;
+  app.add_option("--config", o.config, "vehicle data (config/vehicle.toml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--link-config", o.link_config, "link configuration (config/link.toml); "
+                                                 "defaults built in")
+      ->check(CLI::ExistingFile);
+  app.add_option("--transport", o.transport, "the link: serial or can")
+      ->check(CLI::IsMember({"serial", "can"}));
+  app.add_option("--device", o.device, "serial device of the link (default: link config serial.device)");
+  app.add_option("--interface", o.interface, "CAN interface of the link (default: link config "
+                                             "can.interface)");
+  app.add_option("--devices", o.devices, "the device set: can (the CAN drivers)")
+      ->check(CLI::IsMember({"can"}));
+  app.add_option("--devices-interface", o.devices_interface, "CAN interface of the devices");
+  app.add_option("--period", o.period, "major cycle, s, whole ms (overrides the vehicle's MAJOR "
+                                       "and the link's major_cycle)");
+  app.add_option("--priority", o.realtime.fifo_priority, "run under SCHED_FIFO at this priority "
+                                                         "(1..99)");
+  app.add_flag("--mlockall", o.realtime.lock_memory, "lock every page in memory (mlockall)");
+  app.add_option("--cpu", o.realtime.cpu, "pin the process to this CPU");
+  app.add_flag("--lockstep", o.lockstep, "the simulation's clock: one major cycle per line on "
+                                         "stdin, 'cycle K' on stdout when done");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return run(o);
+  } catch (const std::exception& e) {
+    std::cerr << "flatfloor-onboard: " << e.what() << '\n';
+    return 2;
+  }
+}
