@@ -28,11 +28,12 @@ function(flatfloor_executable name)
 endfunction()
 
 # flatfloor_test(NAME SOURCES ... DEPS ... LABELS ...): one GoogleTest program, registered with ctest.
-# Label "unit" marks tests that the sanitizer build also runs.
+# Label "unit" marks tests that the sanitizer build also runs. tests/common holds helpers they share.
 function(flatfloor_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main flatfloor_options)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
   target_compile_definitions(${name} PRIVATE
     FLATFLOOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FLATFLOOR_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)

@@ -4,11 +4,12 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config
-  libeigen3-dev libcli11-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
+  build-essential cmake ninja-build
+  libeigen3-dev libcli11-dev libtomlplusplus-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
   qemu-system-x86 busybox-static can-utils kmod cpio xz-utils iproute2 python3
+  g++-aarch64-linux-gnu qemu-user googletest
 )
 
 missing=()

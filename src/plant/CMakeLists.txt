@@ -1,0 +1,2 @@
+add_subdirectory(dynamics)
+add_subdirectory(nodes)
