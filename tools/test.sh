@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every test: installs what is missing, builds with warnings as errors and runs the whole suite:
 # the host tests, the SocketCAN tests and can-utils interop inside the vcan rig (real kernel CAN
-# in a qemu guest), a bounded run of each libFuzzer target, and the unit tests again under
-# AddressSanitizer + UndefinedBehaviorSanitizer.
+# in a qemu guest), the onboard unit tests built for aarch64 and run under qemu-aarch64, a bounded
+# run of each libFuzzer target, and the unit tests again under AddressSanitizer + UBSan.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
@@ -18,6 +18,9 @@ step "vcan rig: its own check, the SocketCAN suite, ISO-TP interop with can-util
 tests/rig/check.sh
 tests/rig/vcan-run
 tests/rig/vcan-run tests/rig/isotp-interop.sh build
+
+step "the vehicle's build: onboard unit tests cross-compiled for aarch64, run under qemu-aarch64"
+tools/aarch64-test.sh
 
 step "fuzzers, bounded run over the checked-in corpus"
 tools/fuzz-smoke.sh
