@@ -8,26 +8,14 @@
 # requires the two to agree, and every message of the device set to have been seen.
 set -euo pipefail
 
-project=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd -P)
-build=${1:-${FLATFLOOR_BUILD_DIR:-build}}
-[[ $build = /* ]] || build=$project/$build
-for b in test_drivers_vcan flatfloor-can-devices drivers-candump-check; do
-  [ -x "$build/bin/$b" ] || { echo "drivers-candump: $build/bin/$b not built" >&2; exit 2; }
-done
-command -v candump >/dev/null || { echo "drivers-candump: 'candump' not found (can-utils)" >&2; exit 2; }
-[ -e /proc/net/can/rcvlist_sff ] || { echo "drivers-candump: no kernel CAN here: run me in tests/rig/vcan-run" >&2; exit 2; }
-
-work=$(mktemp -d)
-dump=
-cleanup() {
-  [ -z "$dump" ] || kill "$dump" 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
-fail() { echo "drivers-candump: $*" >&2; exit 1; }
+name=drivers-candump
+. "$(dirname "${BASH_SOURCE[0]}")/peer-lib.sh"
+peer_build_dir "${1:-}"
+peer_require test_drivers_vcan flatfloor-can-devices drivers-candump-check -- candump
 
 candump -L vcan0 >"$work/exchange.log" &
 dump=$!
+pids+=("$dump")
 deadline=$((SECONDS + 20))
 until grep -Eq '^ +vcan0 +000 +[0-9a-f]+ .* raw$' /proc/net/can/rcvlist_all; do
   ((SECONDS < deadline)) || fail "candump not listening within 20 s"

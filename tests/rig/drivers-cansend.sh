@@ -8,25 +8,11 @@
 # the bad frames were counted and never acted on (docs/can.md).
 set -euo pipefail
 
-project=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd -P)
-build=${1:-${FLATFLOOR_BUILD_DIR:-build}}
-[[ $build = /* ]] || build=$project/$build
+name=drivers-cansend
+. "$(dirname "${BASH_SOURCE[0]}")/peer-lib.sh"
+peer_build_dir "${1:-}"
+peer_require flatfloor-can-devices -- candump cansend stdbuf
 tool=$build/bin/flatfloor-can-devices
-[ -x "$tool" ] || { echo "drivers-cansend: $tool not built (cmake --build $build --target flatfloor-can-devices)" >&2; exit 2; }
-for t in candump cansend stdbuf; do
-  command -v "$t" >/dev/null || { echo "drivers-cansend: '$t' not found (can-utils, coreutils)" >&2; exit 2; }
-done
-[ -e /proc/net/can/rcvlist_sff ] || { echo "drivers-cansend: no kernel CAN here: run me in tests/rig/vcan-run" >&2; exit 2; }
-
-work=$(mktemp -d)
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  rm -rf "$work"
-}
-trap cleanup EXIT
-fail() { echo "drivers-cansend: $*" >&2; exit 1; }
 
 # listening LIST ID: waits (20 s at most) until a raw socket filters vcan0 for ID in the kernel's
 # receive list LIST (sff: one 11-bit ID; all: no filter, ID 000).

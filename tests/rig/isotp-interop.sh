@@ -11,29 +11,16 @@
 #   candump-decode     a candump log of a real exchange, decoded by flatfloor-link decode.
 set -euo pipefail
 
-project=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd -P)
-build=${1:-${FLATFLOOR_BUILD_DIR:-build}}
-link=$project/$build/bin/flatfloor-link
-[ -x "$link" ] || { echo "isotp-interop: $link not built (cmake --build $build --target flatfloor-link)" >&2; exit 2; }
-for tool in candump isotpsend isotprecv; do
-  command -v "$tool" >/dev/null || { echo "isotp-interop: '$tool' not found (can-utils)" >&2; exit 2; }
-done
-[ -e /proc/net/can/rcvlist_sff ] || { echo "isotp-interop: no kernel CAN here: run me in tests/rig/vcan-run" >&2; exit 2; }
-
-work=$(mktemp -d)
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  rm -rf "$work"
-}
-trap cleanup EXIT
+name=isotp-interop
+. "$(dirname "${BASH_SOURCE[0]}")/peer-lib.sh"
+peer_build_dir "${1:-}"
+peer_require flatfloor-link -- candump isotpsend isotprecv
+link=$build/bin/flatfloor-link
 
 command_words=5000,12345,6789,300,-1000,500,1
 command_json='{"type": "command", "seq": 7, "words": [5000, 12345, 6789, 300, -1000, 500, 1]}'
 telemetry_words=5000,12345,6789,300,-1000,500,0,0,1234,0,0,1233,0,0,0,1,0,0
 
-fail() { echo "$*" >&2; exit 1; }
 normal() { tr -s ' \n' ' ' | sed 's/^ //; s/ $//'; }
 start() {
   "$@" &
