@@ -4,8 +4,9 @@
 # summary and writing out/demo.csv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-tools/setup.sh
-tools/build.sh build
+tools/setup.sh --no-rig
+cmake -S . -B build -G Ninja -DFLATFLOOR_WERROR=ON >/dev/null
+cmake --build build -j"$(nproc)" --target flatfloor-mainframe
 mkdir -p out
 build/bin/flatfloor-mainframe simulate --dat config/report --hand config/hand/demo.dat \
   --csv out/demo.csv

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs exactly what flatfloor's build and tests need, from Debian 12's packages. Idempotent:
 # packages already present are left as they are, and apt-get update runs only when something is missing.
+#   tools/setup.sh            everything
+#   tools/setup.sh --no-rig   without fetching the vcan rig's guest kernel (the demo needs none)
 set -euo pipefail
 
 packages=(
@@ -28,4 +30,4 @@ fi
 # The vcan rig's guest kernel (Debian's linux-image-amd64) is fetched and unpacked into build/rig
 # rather than installed: installing it would pull a systemd/udev upgrade onto the host, and qemu
 # needs only the files (docs/vcan-rig.md).
-"$(dirname "$0")/../tests/rig/prepare.sh" >/dev/null
+[ "${1:-}" = --no-rig ] || "$(dirname "$0")/../tests/rig/prepare.sh" >/dev/null

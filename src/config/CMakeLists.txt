@@ -5,6 +5,7 @@ flatfloor_library(flatfloor_config
   SOURCES
     dat_records.cpp
     field_table.cpp
+    readable_file.cpp
     toml_table.cpp)
 target_link_libraries(flatfloor_config PRIVATE fmt::fmt-header-only)
 # Debian's tomlplusplus::tomlplusplus links its x86-64 shared library; the header-only mode needs

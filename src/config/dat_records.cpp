@@ -17,6 +17,8 @@ std::optional<double> leading_number(std::string_view line) {
   std::string token(line.substr(begin, end == std::string_view::npos ? end : end - begin));
   std::replace_if(token.begin(), token.end(), [](char ch) { return ch == 'D' || ch == 'd'; },
                   'E');
+  // FORTRAN's F format takes a leading '+'; from_chars does not.
+  if (token.size() > 1 && token[0] == '+' && token[1] != '+' && token[1] != '-') token.erase(0, 1);
   double value = 0.0;
   const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
   if (ec != std::errc() || ptr != token.data() + token.size()) return std::nullopt;
@@ -29,8 +31,9 @@ bool is_blank(const std::string& line) {
 
 }  // namespace
 
-DatReader::DatReader(const std::filesystem::path& file) : file_(file), in_(file) {
-  if (!in_) throw ConfigError(fmt::format("{}: cannot open the file for reading", file.string()));
+DatReader::DatReader(const std::filesystem::path& file) : file_(file) {
+  require_readable_file(file);
+  in_.open(file);
 }
 
 std::optional<double> DatReader::next_number(const std::string& component) {

@@ -9,9 +9,7 @@
 namespace flatfloor::config {
 
 toml::table parse_toml_file(const std::filesystem::path& file) {
-  // Our message for a file that is not there, not toml++'s.
-  if (!std::ifstream(file))
-    throw ConfigError(fmt::format("{}: cannot open the file for reading", file.string()));
+  require_readable_file(file);  // our message for a file that is not there, not toml++'s
   try {
     return toml::parse_file(file.string());
   } catch (const toml::parse_error& e) {

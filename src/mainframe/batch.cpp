@@ -4,6 +4,10 @@
 #include "flatfloor/mainframe/omm.hpp"
 #include "flatfloor/mainframe/svx.hpp"
 
+#include <fmt/format.h>
+
+#include <stdexcept>
+
 namespace flatfloor::mainframe {
 
 std::vector<SimulationRow> simulate(const MainframeConfig& config,
@@ -13,9 +17,14 @@ std::vector<SimulationRow> simulate(const MainframeConfig& config,
   std::vector<SimulationRow> rows;
   rows.reserve(hand.size() + 1);
   rows.push_back({omm.time(), omm.state(), svx(omm.state(), config.model.mode)});
-  for (const auto& word : hand) {
-    omm.major_cycle(decode(word, config.model));
-    rows.push_back({omm.time(), omm.state(), svx(omm.state(), config.model.mode)});
+  for (std::size_t k = 0; k < hand.size(); ++k) {
+    try {
+      omm.major_cycle(decode(hand[k], config.model));
+      rows.push_back({omm.time(), omm.state(), svx(omm.state(), config.model.mode)});
+    } catch (const std::exception& e) {
+      throw std::runtime_error(
+          fmt::format("major cycle {} (hand line {}): {}", k + 1, k + 1, e.what()));
+    }
   }
   return rows;
 }

@@ -33,6 +33,26 @@ const Check mode_word{"an integer from -32768 to 32767 (0 rate, otherwise positi
 const Check minor_step_count{"an integer from 1 to 10000", [](double v) {
                                return std::trunc(v) == v && v >= 1.0 && v <= 10000.0;
                              }};
+// Bounds that keep every finite input inside what the model can integrate: the CW equations are a
+// proximity model, and exp(hM) needs a finite |M|. Generous by orders of magnitude over the OMV's
+// own figures (Table 2-1, MDLPRM.DAT).
+const Check lvf_position{"a position in m within +/-1e6",
+                         [](double v) { return std::abs(v) <= 1e6; }};
+const Check lvf_velocity{"a velocity in m/s within +/-1e4",
+                         [](double v) { return std::abs(v) <= 1e4; }};
+const Check euler_angle{"an angle in rad within +/-1000",
+                        [](double v) { return std::abs(v) <= 1e3; }};
+const Check body_acceleration{"an acceleration in m/s^2 from 0 to 100",
+                              [](double v) { return v >= 0.0 && v <= 100.0; }};
+const Check body_rate{"a rate in rad/s from 0 to 10", [](double v) { return v >= 0.0 && v <= 10.0; }};
+const Check mass_property{"a number > 0 and <= 1e9", [](double v) { return v > 0.0 && v <= 1e9; }};
+const Check floor_length{"a length in m within +/-1000",
+                         [](double v) { return std::abs(v) <= 1e3; }};
+const Check gravitational_parameter{"a GM in km^3/s^2, > 0 and <= 1e9",
+                                    [](double v) { return v > 0.0 && v <= 1e9; }};
+const Check planet_radius{"a radius in km, > 0 and <= 1e6",
+                          [](double v) { return v > 0.0 && v <= 1e6; }};
+
 const Check altitude_range{
     "an altitude in km from 150 to 2778 (1500 nmi)",
     [](double v) { return v >= min_altitude_km && v <= max_altitude_km; }};
@@ -40,25 +60,25 @@ const Check altitude_range{
 // Each scalar or 3-vector is one .DAT record per component.
 const std::vector<Field>& fields() {
   static const std::vector<Field> table = {
-      {"initcon", "position", 3, &config::finite,
+      {"initcon", "position", 3, &lvf_position,
        RealSlot{[](MainframeConfig& c, std::size_t i) -> double& {
          return c.initial.position[i];
        }}},
-      {"initcon", "velocity", 3, &config::finite,
+      {"initcon", "velocity", 3, &lvf_velocity,
        RealSlot{[](MainframeConfig& c, std::size_t i) -> double& {
          return c.initial.velocity[i];
        }}},
-      {"initcon", "euler", 3, &config::finite,
+      {"initcon", "euler", 3, &euler_angle,
        RealSlot{[](MainframeConfig& c, std::size_t i) -> double& { return c.initial.euler[i]; }}},
-      {"mdlprm", "acceleration", 3, &config::non_negative,
+      {"mdlprm", "acceleration", 3, &body_acceleration,
        RealSlot{[](MainframeConfig& c, std::size_t i) -> double& {
          return c.model.acceleration[i];
        }}},
-      {"mdlprm", "body_rate", 3, &config::non_negative,
+      {"mdlprm", "body_rate", 3, &body_rate,
        RealSlot{[](MainframeConfig& c, std::size_t i) -> double& { return c.model.body_rate[i]; }}},
-      {"mdlprm", "inertia", 3, &config::positive,
+      {"mdlprm", "inertia", 3, &mass_property,
        RealSlot{[](MainframeConfig& c, std::size_t i) -> double& { return c.model.inertia[i]; }}},
-      {"mdlprm", "mass", 1, &config::positive,
+      {"mdlprm", "mass", 1, &mass_property,
        RealSlot{[](MainframeConfig& c, std::size_t) -> double& { return c.model.mass; }}},
       {"mdlprm", "major_cycle", 1, &config::major_cycle_period,
        RealSlot{[](MainframeConfig& c, std::size_t) -> double& { return c.model.major_cycle; }}},
@@ -68,19 +88,19 @@ const std::vector<Field>& fields() {
        IntegerSlot{[](MainframeConfig& c, std::size_t) -> int& { return c.model.minor_steps; }}},
       {"mdlprm", "altitude", 1, &altitude_range,
        RealSlot{[](MainframeConfig& c, std::size_t) -> double& { return c.model.altitude; }}},
-      {"svxint", "c", 1, &config::finite,
+      {"svxint", "c", 1, &floor_length,
        RealSlot{[](MainframeConfig& c, std::size_t) -> double& { return c.svx.c; }}},
-      {"svxint", "l", 1, &config::finite,
+      {"svxint", "l", 1, &floor_length,
        RealSlot{[](MainframeConfig& c, std::size_t) -> double& { return c.svx.l; }}},
-      {"svxint", "a", 1, &config::finite,
+      {"svxint", "a", 1, &floor_length,
        RealSlot{[](MainframeConfig& c, std::size_t) -> double& { return c.svx.a; }}},
-      {"svxint", "h", 1, &config::finite,
+      {"svxint", "h", 1, &floor_length,
        RealSlot{[](MainframeConfig& c, std::size_t) -> double& { return c.svx.h; }}},
-      {"svxint", "inertia", 3, &config::positive,
+      {"svxint", "inertia", 3, &mass_property,
        RealSlot{[](MainframeConfig& c, std::size_t i) -> double& { return c.svx.inertia[i]; }}},
-      {"orbit", "gm", 1, &config::positive,
+      {"orbit", "gm", 1, &gravitational_parameter,
        RealSlot{[](MainframeConfig& c, std::size_t) -> double& { return c.orbit.gm; }}},
-      {"orbit", "earth_radius", 1, &config::positive,
+      {"orbit", "earth_radius", 1, &planet_radius,
        RealSlot{[](MainframeConfig& c, std::size_t) -> double& { return c.orbit.earth_radius; }}},
   };
   return table;
@@ -145,11 +165,17 @@ double orbit_rate(const MainframeConfig& config) {
                            : orbit_rate_from_altitude(config.model.altitude, config.orbit);
 }
 
+namespace {
+// The override replaces ANGFRE's rate; ch. 2.6 (line 556) tried 1.0 rad/s, ten times that is
+// still integrable, and a bound keeps exp(hM) finite.
+bool valid_orbit_rate(double w) { return std::isfinite(w) && w >= 0.0 && w <= 10.0; }
+}  // namespace
+
 void validate(const MainframeConfig& config, const std::string& source) {
   config::validate_fields(fields(), config, source);
-  if (config.orbit_rate && !(std::isfinite(*config.orbit_rate) && *config.orbit_rate >= 0.0))
-    throw ConfigError(fmt::format("{}: orbit_rate: expected a rate in rad/s >= 0, got {}", source,
-                                  *config.orbit_rate));
+  if (config.orbit_rate && !valid_orbit_rate(*config.orbit_rate))
+    throw ConfigError(fmt::format("{}: orbit_rate: expected a rate in rad/s >= 0 and <= 10, got {}",
+                                  source, *config.orbit_rate));
 }
 
 MainframeConfig load_config(const std::filesystem::path& file) {
@@ -183,10 +209,9 @@ MainframeConfig load_config(const std::filesystem::path& file) {
       parse_integrator(*integrator->value<std::string>(), config::at(file, *integrator));
 
   if (const auto* rate = root.get("orbit_rate")) {
-    if (!rate->is_number() || !std::isfinite(*rate->value<double>()) ||
-        *rate->value<double>() < 0.0)
-      throw ConfigError(
-          fmt::format("{}: orbit_rate: expected a rate in rad/s >= 0", config::at(file, *rate)));
+    if (!rate->is_number() || !valid_orbit_rate(*rate->value<double>()))
+      throw ConfigError(fmt::format("{}: orbit_rate: expected a rate in rad/s >= 0 and <= 10",
+                                    config::at(file, *rate)));
     c.orbit_rate = *rate->value<double>();
   }
   return c;

@@ -44,21 +44,21 @@ void write_atomically(const std::filesystem::path& file,
                       const std::function<void(std::ostream&)>& write) {
   auto partial = file;
   partial += ".partial";
+  const auto fail = [&](const std::string& why) {
+    std::error_code ignored;
+    std::filesystem::remove(partial, ignored);
+    throw std::runtime_error(fmt::format("{}: {}", file.string(), why));
+  };
   {
     std::ofstream out(partial, std::ios::trunc);
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", file.string()));
+    if (!out) fail("cannot open for writing");
     write(out);
     out.flush();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(partial, ignored);
-      throw std::runtime_error(fmt::format("{}: write failed", file.string()));
-    }
+    if (!out) fail("write failed");
   }
   std::error_code ec;
   std::filesystem::rename(partial, file, ec);
-  if (ec)
-    throw std::runtime_error(fmt::format("{}: cannot replace: {}", file.string(), ec.message()));
+  if (ec) fail("cannot replace: " + ec.message());
 }
 
 }  // namespace flatfloor::mainframe

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -23,19 +24,33 @@ struct ConfigSource {
   std::string dat_dir;
   std::string config_file;
 
+  CLI::Option* dat = nullptr;
+  CLI::Option* config = nullptr;
+
   void add_to(CLI::App& cmd) {
-    auto* dat = cmd.add_option("--dat", dat_dir,
-                               "folder with INITCON.DAT, MDLPRM.DAT, SVXINT.DAT (report layouts)");
-    auto* config = cmd.add_option("--config", config_file, "the project's TOML config file");
+    dat = cmd.add_option("--dat", dat_dir,
+                         "folder with INITCON.DAT, MDLPRM.DAT, SVXINT.DAT (report layouts)");
+    config = cmd.add_option("--config", config_file, "the project's TOML config file");
     dat->excludes(config);
   }
 
+  // Given but empty is an error, not the defaults: `--dat "$DIR"` with DIR unset must not run.
   mf::MainframeConfig load() const {
-    if (!dat_dir.empty()) return mf::load_dat_dir(dat_dir);
-    if (!config_file.empty()) return mf::load_config(config_file);
+    if (dat->count() > 0) return mf::load_dat_dir(dat_dir);
+    if (config->count() > 0) return mf::load_config(config_file);
     return {};
   }
 };
+
+// Strictly a decimal number: CLI11 would take "0x10" as 16 and let "1e-400" underflow to 0.
+double parse_orbit_rate(const std::string& text) {
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size())
+    throw mf::ConfigError(
+        fmt::format("--orbit-rate: expected a rate in rad/s as a decimal number, got \"{}\"", text));
+  return value;
+}
 
 void print_summary(const mf::MainframeConfig& config, const std::vector<mf::SimulationRow>& rows,
                    const std::string& csv) {
@@ -64,16 +79,15 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   ConfigSource sim_source;
-  std::string hand_file, csv_file, integrator;
-  std::optional<double> orbit_rate;
+  std::string hand_file, csv_file, integrator, orbit_rate;
   auto* simulate = app.add_subcommand("simulate", "run OMM and SVX over a hand-controller file");
   sim_source.add_to(*simulate);
   simulate->add_option("--hand", hand_file, "HNDSGL.DAT: one 12-digit hand word per major cycle")
       ->required();
   simulate->add_option("--csv", csv_file, "output CSV, one row per major cycle")->required();
   simulate->add_option("--integrator", integrator, "report | exact (default: from the config)");
-  simulate->add_option("--orbit-rate", orbit_rate,
-                       "orbit rate in rad/s, replacing the one computed from the altitude");
+  auto* orbit_rate_option = simulate->add_option(
+      "--orbit-rate", orbit_rate, "orbit rate in rad/s, replacing the one computed from the altitude");
 
   ConfigSource svx_source;
   int mode = 1;
@@ -91,7 +105,7 @@ int main(int argc, char** argv) {
     if (simulate->parsed()) {
       auto config = sim_source.load();
       if (!integrator.empty()) config.integrator = mf::integrator_from_name(integrator, "--integrator");
-      if (orbit_rate) config.orbit_rate = *orbit_rate;
+      if (orbit_rate_option->count() > 0) config.orbit_rate = parse_orbit_rate(orbit_rate);
       mf::validate(config, "command line");
       const auto hand = mf::read_hand_file(hand_file);
       const auto rows = mf::simulate(config, hand);

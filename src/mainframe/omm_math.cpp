@@ -1,6 +1,7 @@
 #include "flatfloor/mainframe/omm_math.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace flatfloor::mainframe::omm {
 
@@ -33,6 +34,9 @@ Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& w) {
 // the entries near zero keep full precision (docs/omm-svx.md, "exact").
 Matrix9d expm1(const Matrix9d& m) {
   const double norm = m.cwiseAbs().colwise().sum().maxCoeff();
+  // The config bounds keep |m| small; a non-finite norm would never halve below 1/16.
+  if (!std::isfinite(norm))
+    throw std::invalid_argument("CW discretisation: the system matrix is not finite");
   int s = 0;
   while (std::ldexp(norm, -s) > 1.0 / 16.0) ++s;
   const Matrix9d a = std::ldexp(1.0, -s) * m;

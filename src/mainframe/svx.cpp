@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace flatfloor::mainframe {
 namespace {
@@ -72,8 +73,15 @@ Svx::Svx(const SvxParameters& params) : params_(params) {
 
 Command Svx::operator()(const StateVector& state, int mode) const {
   require_finite_state(state);
-  return mode == static_cast<int>(CommandMode::rate) ? rate_command(state)
-                                                    : position_command(state);
+  const Command cmd = mode == static_cast<int>(CommandMode::rate) ? rate_command(state)
+                                                                  : position_command(state);
+  // A finite state can still give a non-finite command (a far from unit quaternion in rate
+  // mode); no such value may reach the link.
+  const std::pair<const char*, double> words[] = {{"yaw", cmd.yaw},     {"X", cmd.x},
+                                                  {"Y", cmd.y},         {"Z", cmd.z},
+                                                  {"pitch", cmd.pitch}, {"roll", cmd.roll}};
+  for (const auto& [name, value] : words) require_finite(value, std::string("command ") + name);
+  return cmd;
 }
 
 Command Svx::position_command(const StateVector& state) const {

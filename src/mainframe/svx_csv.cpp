@@ -98,6 +98,9 @@ std::vector<StateVector> read_state_csv(std::istream& in, const std::string& sou
 }
 
 std::vector<StateVector> read_state_csv(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw InputError(fmt::format("{}: is a folder; expected a CSV file", file.string()));
   std::ifstream in(file);
   if (!in) throw InputError(fmt::format("{}: cannot open for reading", file.string()));
   return read_state_csv(in, file.string());

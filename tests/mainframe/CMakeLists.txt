@@ -3,7 +3,7 @@ flatfloor_test(test_svx SOURCES test_svx.cpp DEPS flatfloor_mainframe LABELS uni
 flatfloor_test(test_svx_csv SOURCES test_svx_csv.cpp DEPS flatfloor_mainframe LABELS unit)
 flatfloor_test(test_tables_svx SOURCES test_tables_svx.cpp DEPS flatfloor_mainframe LABELS golden unit)
 flatfloor_test(test_omm_tables SOURCES test_omm_tables.cpp DEPS flatfloor_mainframe LABELS golden unit)
-flatfloor_test(test_mainframe_cli SOURCES test_mainframe_cli.cpp DEPS GTest::gmock)
+flatfloor_test(test_mainframe_cli SOURCES test_mainframe_cli.cpp DEPS flatfloor_mainframe GTest::gmock LABELS unit)
 add_dependencies(test_mainframe_cli flatfloor-mainframe)
 flatfloor_test(test_omm SOURCES test_omm.cpp DEPS flatfloor_mainframe LABELS unit)
 # Not "unit": the sanitizers own malloc, so the count only works in the plain build.

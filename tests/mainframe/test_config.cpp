@@ -162,16 +162,22 @@ TEST_F(ConfigFiles, TomlNanInfAndOutOfRangeValues) {
     std::string from, to, message;
   };
   const Case cases[] = {
-      {"mass = 3282.75", "mass = nan", "mdlprm.mass: expected a finite number > 0, got nan"},
-      {"mass = 3282.75", "mass = -1.0", "mdlprm.mass: expected a finite number > 0, got -1"},
+      {"mass = 3282.75", "mass = nan", "mdlprm.mass: expected a number > 0 and <= 1e9, got nan"},
+      {"mass = 3282.75", "mass = -1.0", "mdlprm.mass: expected a number > 0 and <= 1e9, got -1"},
       {"velocity = [0.0, 0.0, 0.0]", "velocity = [0.0, inf, 0.0]",
-       "initcon.velocity[1]: expected a finite number, got inf"},
+       "initcon.velocity[1]: expected a velocity in m/s within +/-1e4, got inf"},
       {"minor_steps = 10", "minor_steps = 0",
        "mdlprm.minor_steps: expected an integer from 1 to 10000, got 0"},
       {"altitude = 200.0", "altitude = 100.0", "mdlprm.altitude: expected an altitude in km"},
       {"altitude = 200.0", "altitude = 3000.0", "mdlprm.altitude: expected an altitude in km"},
       {"major_cycle = 0.1", "major_cycle = 0.0", "mdlprm.major_cycle: expected a period"},
-      {"gm = 398860.0", "gm = 0.0", "orbit.gm: expected a finite number > 0"},
+      {"gm = 398860.0", "gm = 0.0", "orbit.gm: expected a GM in km^3/s^2, > 0"},
+      {"gm = 398860.0", "gm = 1e300", "orbit.gm: expected a GM in km^3/s^2, > 0 and <= 1e9"},
+      {"acceleration = [0.075, 0.075, 0.075]", "acceleration = [1e300, 0.075, 0.075]",
+       "mdlprm.acceleration[0]: expected an acceleration in m/s^2 from 0 to 100"},
+      {"position = [0.0, 0.0, 0.0]", "position = [0.0, 0.0, 2e6]",
+       "initcon.position[2]: expected a position in m within +/-1e6"},
+      {"# orbit_rate = 0.001183776", "orbit_rate = 11.0", "orbit_rate: expected a rate in rad/s >= 0 and <= 10"},
       {"mode = 1 ", "mode = 100000000000000000 ", "mdlprm.mode: expected an integer from -32768"},
       {"# orbit_rate = 0.001183776", "orbit_rate = -0.1", "orbit_rate: expected a rate"},
   };
@@ -236,11 +242,11 @@ TEST_F(ConfigFiles, ValidateNamesTheSource) {
   mf::MainframeConfig c;
   c.model.mass = -2.0;
   EXPECT_THAT(error_of([&] { mf::validate(c, "command line"); }),
-              HasSubstr("command line: mdlprm.mass: expected a finite number > 0"));
+              HasSubstr("command line: mdlprm.mass: expected a number > 0 and <= 1e9"));
   c = {};
   c.orbit_rate = std::nan("");
   EXPECT_THAT(error_of([&] { mf::validate(c, "command line"); }),
-              HasSubstr("command line: orbit_rate: expected a rate in rad/s >= 0, got nan"));
+              HasSubstr("command line: orbit_rate: expected a rate in rad/s >= 0 and <= 10, got nan"));
 }
 
 TEST_F(ConfigFiles, IntegratorNames) {
@@ -248,4 +254,18 @@ TEST_F(ConfigFiles, IntegratorNames) {
   EXPECT_EQ(mf::integrator_from_name("exact", "x"), mf::Integrator::exact);
   EXPECT_THAT(error_of([&] { mf::integrator_from_name("euler", "--integrator"); }),
               HasSubstr("--integrator: integrator: expected \"report\" or \"exact\""));
+}
+
+TEST_F(ConfigFiles, DatRecordsTakeALeadingPlusAsFortranDoes) {
+  const auto dir = dat_with("SVXINT.DAT", "+0.5588\n0.762\n11.668\n2.4384\n7048.37\n3713.95\n3713.95\n");
+  EXPECT_EQ(mf::load_dat_dir(dir).svx.c, 0.5588);
+}
+
+TEST_F(ConfigFiles, AFolderWhereAFileBelongsIsNamed) {
+  EXPECT_THAT(error_of([&] { mf::load_config(dir_); }), HasSubstr("is a folder; expected a file"));
+  const auto dir = dat_with("SVXINT.DAT", "");
+  std::filesystem::remove(dir / "MDLPRM.DAT");
+  std::filesystem::create_directory(dir / "MDLPRM.DAT");
+  EXPECT_THAT(error_of([&] { mf::load_dat_dir(dir); }),
+              HasSubstr("MDLPRM.DAT: is a folder; expected a file"));
 }

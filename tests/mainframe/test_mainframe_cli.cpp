@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <vector>
 
+#include "flatfloor/mainframe/batch.hpp"
 #include "temp_dir.hpp"
 
 using ::testing::HasSubstr;
@@ -189,4 +190,56 @@ TEST_F(MainframeCli, SvxBadStateFileIsAnError) {
                      (dir_ / "c.csv").string());
   EXPECT_EQ(r.status, 1);
   EXPECT_THAT(r.err, HasSubstr(states.string()));
+}
+
+TEST_F(MainframeCli, EveryCsvFieldIsTheLibrarysRunRowKAfterKMajorCycles) {
+  // +1 for one cycle, then two coasts: an off-by-one in the rows would shift every value.
+  const auto hand = write("HNDSGL.DAT", "100000000000\n000000000000\n000000000001\n");
+  const auto csv = dir_ / "out.csv";
+  ASSERT_EQ(run("simulate --hand " + hand.string() + " --csv " + csv.string()).status, 0);
+  namespace mf = flatfloor::mainframe;
+  const auto expected = mf::simulate(mf::MainframeConfig{}, mf::read_hand_file(hand));
+  const auto rows = lines_of(read_text(csv));
+  ASSERT_EQ(rows.size(), expected.size() + 1);
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    const auto fields = split(rows[k + 1]);
+    ASSERT_EQ(fields.size(), 22u);
+    const auto& e = expected[k];
+    std::vector<double> want{e.t};
+    for (double s : e.state.to_array()) want.push_back(s);
+    for (double c : {e.command.yaw, e.command.x, e.command.y, e.command.z, e.command.pitch,
+                     e.command.roll})
+      want.push_back(c);
+    for (std::size_t i = 0; i < want.size(); ++i)
+      EXPECT_EQ(std::strtod(fields[i].c_str(), nullptr), want[i]) << "row " << k << " field " << i;
+    EXPECT_EQ(fields[21], std::to_string(static_cast<int>(e.command.mode)));
+  }
+}
+
+TEST_F(MainframeCli, OutOfRangeOrMalformedNumbersAreRefused) {
+  const auto hand = write("HNDSGL.DAT", "100000000000\n");
+  const auto base = "simulate --hand " + hand.string() + " --csv " + (dir_ / "o.csv").string();
+  auto r = run(base + " --orbit-rate 1.3e154");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("orbit_rate: expected a rate in rad/s >= 0 and <= 10"));
+  r = run(base + " --orbit-rate 0x10");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("--orbit-rate: expected a rate in rad/s as a decimal number"));
+  r = run(base + " --dat ''");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("not a directory"));
+  r = run(base + " --config " + dir_.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("is a folder; expected a file"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "o.csv"));
+}
+
+TEST_F(MainframeCli, AFailedRenameLeavesNoPartialFile) {
+  const auto hand = write("HNDSGL.DAT", "000000000000\n");
+  std::filesystem::create_directory(dir_ / "taken");
+  std::ofstream(dir_ / "taken" / "x") << "keeps the folder non-empty";
+  const auto r = run("simulate --hand " + hand.string() + " --csv " + (dir_ / "taken").string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("cannot replace"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "taken.partial"));
 }

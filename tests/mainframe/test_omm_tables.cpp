@@ -297,4 +297,19 @@ TEST(ExactIntegrator, Table2_3RunMatchesTheClosedFormAfter60Minutes) {
 }
 
 }  // namespace
+// The two switches emulate the listing's integrator; the exact one must not see them.
+TEST(ReportEmulationSwitches, ExactIntegratorIgnoresThem) {
+  auto config = adam_run(Integrator::exact, 10);
+  Omm with(config);
+  config.report_emulation = {false, false};
+  Omm without(config);
+  const BodyDemand thrust{Eigen::Vector3d(0.025, 0.0, 0.0), Eigen::Vector3d(0.0, 0.01, 0.0)};
+  for (int i = 0; i < 50; ++i) {
+    with.major_cycle(thrust);
+    without.major_cycle(thrust);
+  }
+  EXPECT_EQ(with.state().to_array(), without.state().to_array());
+}
+
 }  // namespace flatfloor::mainframe
+

@@ -166,6 +166,19 @@ TEST(Svx, RejectsANonFiniteStateNamingTheElement) {
   }
 }
 
+TEST(Svx, RejectsAStateWhoseCommandWouldNotBeFinite) {
+  // Finite, but the rate-mode rates overflow: q is far from unit length (SVX never normalises it).
+  const Svx svx{SvxParameters{}};
+  StateVector s = state_at({0, 0, 0}, {0, 0, 0, 1e200});
+  s.angular_momentum = {1e200, 1e200, 1e200};
+  try {
+    (void)svx(s, 0);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("command"), std::string::npos) << e.what();
+  }
+}
+
 // ---- Position mode --------------------------------------------------------------------------
 
 TEST(SvxPosition, HomeStatePutsTomBBehindTheMockUp) {

@@ -74,8 +74,8 @@ double orbit_rate_from_altitude(double altitude_km, const OrbitConstants& orbit)
 // The rate the model uses: the override if given, else ANGFRE's.
 double orbit_rate(const MainframeConfig& config);
 
-// The project's own format (TOML, documented in config/mainframe.toml). Fields left out keep their
-// report defaults; an unknown key, a wrong type or an out-of-range value is an error.
+// The project's own format (TOML, documented in config/mainframe.toml). Every key is required
+// but orbit_rate; a missing or unknown key, a wrong type or an out-of-range value is an error.
 MainframeConfig load_config(const std::filesystem::path& file);
 
 // A folder with INITCON.DAT, MDLPRM.DAT and SVXINT.DAT in the report's layouts (Appendix 3).
