@@ -14,3 +14,15 @@ flatfloor_executable(drivers-candump-check SOURCES candump_check.cpp
 add_test(NAME drivers_cansend COMMAND ${PROJECT_SOURCE_DIR}/tests/rig/drivers-cansend.sh ${CMAKE_BINARY_DIR})
 add_test(NAME drivers_candump COMMAND ${PROJECT_SOURCE_DIR}/tests/rig/drivers-candump.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(drivers_cansend drivers_candump PROPERTIES LABELS vcan TIMEOUT 120)
+# The node emulator's CLI refuses a tick or heartbeat period that would round to zero nanoseconds
+# (a zero tick divided by zero, a zero period never elapsed). Parsing fails before any bus opens.
+if(TARGET flatfloor-can-devices)
+  add_test(NAME DeviceProtocolCli.TickBelowOneMicrosecondIsRefused
+    COMMAND flatfloor-can-devices node --kind counters --tick-us 0.0005)
+  add_test(NAME DeviceProtocolCli.HeartbeatBelowOneMillisecondIsRefused
+    COMMAND flatfloor-can-devices node --kind dacs --heartbeat-ms 1e-7)
+  set_tests_properties(DeviceProtocolCli.TickBelowOneMicrosecondIsRefused PROPERTIES
+    LABELS unit PASS_REGULAR_EXPRESSION "--tick-us: Value 0.0005 not in range")
+  set_tests_properties(DeviceProtocolCli.HeartbeatBelowOneMillisecondIsRefused PROPERTIES
+    LABELS unit PASS_REGULAR_EXPRESSION "--heartbeat-ms: Value 1e-7 not in range")
+endif()

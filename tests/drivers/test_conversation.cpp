@@ -109,6 +109,29 @@ TEST_F(Conversation, ResolversReportResolutionAndUnwrapAcrossTheTurn) {
   EXPECT_EQ(counts[2], 65520);
 }
 
+// Host-side arithmetic over 65,600 cycles: the loopback build runs it; on vcan it would only
+// repeat the same frames for minutes of emulated time.
+#if !FLATFLOOR_DRIVERS_VCAN
+TEST_F(Conversation, ResolverUnwrapPastTheInt32RangeWrapsModulo2To32) {
+  // 32767 counts (just under half a turn) a cycle, 65600 cycles: 2149515200 counts, past
+  // 2^31 - 1 after cycle 65538. The executive's 32-bit counts are that less 2^32.
+  const auto id = world->config.network.nodes.resolvers;
+  std::uint8_t sync = 0;
+  std::uint16_t angle = 0;
+  for (int k = 0; k <= 65600; ++k) {
+    world->net.sync();
+    sync = next_sync_counter(sync);
+    world->resolvers.send_raw(encode_resolver_angles(id, {{angle, 0, 0}, sync}));
+    world->net.poll();
+    angle = static_cast<std::uint16_t>(angle + 32767);
+  }
+  onboard::ResolverCounts counts{};
+  ASSERT_EQ(devices().resolvers.read(counts), DeviceStatus::ok);
+  EXPECT_EQ(counts[0], static_cast<std::int32_t>(std::int64_t{2149515200} - (std::int64_t{1} << 32)));
+  EXPECT_EQ(counters().stale, 0U);
+}
+#endif
+
 TEST_F(Conversation, SamplerDeliversSixSamplesPerChannelAndAMissingOneIsNotReady) {
   ASSERT_TRUE(world->cycle());
   onboard::InertialSamples samples;
@@ -295,6 +318,101 @@ TEST_F(Conversation, ActuatorNodesGoSafeWhenTheSyncStops) {
   EXPECT_EQ(world->counters.counters().sync_timeouts, 1U);
 }
 
+TEST_F(Conversation, AChannelOnThatWasNeverLoadedIsAReadBackMismatchAtTheNextCycle) {
+  ASSERT_TRUE(world->cycle());
+  onboard::JetBuffer jets{};
+  jets[0] = 50;  // channel 1 loaded
+  ASSERT_EQ(devices().counters.load(jets), DeviceStatus::ok);
+  world->advance(60ms);  // channel 1 finished counting: loaded and off is no fault
+  ASSERT_TRUE(world->cycle());
+  ASSERT_EQ(world->net.fault(), Fault::none);
+  world->counters.switch_on_uncommanded(7, 500);
+  world->cycle();
+  EXPECT_EQ(world->net.fault(), Fault::read_back_mismatch) << "ON_MASK bit 6, channel 7";
+  EXPECT_EQ(world->net.fault_node(), world->counters.id());
+  EXPECT_EQ(counters().read_back_mismatches, 1U);
+}
+
+TEST_F(Conversation, AChannelStillCountingAfterAllOffFailsTheReadBack) {
+  ASSERT_TRUE(world->cycle());
+  onboard::JetBuffer jets{};
+  jets[1] = 400;
+  ASSERT_EQ(devices().counters.load(jets), DeviceStatus::ok);
+  ASSERT_EQ(devices().counters.all_off(), DeviceStatus::ok);
+  ASSERT_TRUE(world->until([&] { return world->counters.counters().accepted == 2; }));
+  world->counters.switch_on_uncommanded(2, 300);  // the all-off did not take on channel 2
+  onboard::JetBuffer remaining{};
+  EXPECT_EQ(devices().counters.read_back(remaining), DeviceStatus::failure);
+  EXPECT_EQ(world->net.fault(), Fault::read_back_mismatch);
+}
+
+TEST_F(Conversation, HeartbeatsOffsetFromTheCycleAreLostThreeCollectsAfterTheLastTaken) {
+  // Every node's heartbeat falls 0.6 of a period after each SYNC, not at it.
+  const auto period = world->config.period;
+  for (plant::Node* n : world->nodes()) n->advance(period * 4 / 10);
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(world->cycle());
+  ASSERT_EQ(world->net.fault(), Fault::none) << "one heartbeat a cycle, none lost";
+  // The collect of cycle 10 (it starts at 10 periods) took the heartbeat sent at 9.6 periods.
+  const auto taken = world->k * period;
+  const auto sent = taken - period * 4 / 10;
+  world->resolvers.set_alive(false);
+  for (int i = 0; i < 2; ++i) {
+    world->cycle();
+    ASSERT_EQ(world->net.fault(), Fault::none) << "2 periods since the last heartbeat taken";
+  }
+  world->cycle();
+  EXPECT_EQ(world->net.fault(), Fault::heartbeat_lost);
+  EXPECT_EQ(world->net.fault_node(), world->resolvers.id());
+  EXPECT_EQ(world->net.fault_time(), taken + 3 * period) << "at the third collect's start";
+  EXPECT_EQ(world->net.fault_time() - sent, 3 * period + period * 4 / 10);
+}
+
+TEST_F(Conversation, AnErrorFrameWithoutControllerClassLeavesTheBusState) {
+  ASSERT_TRUE(world->cycle());
+  world->buses.inject_error(error_frame(can::error_class::controller, 0x30));  // passive
+  ASSERT_TRUE(world->until([&] { return counters().error_passive == 1; }));
+  ASSERT_EQ(world->net.bus_state(), can::BusState::passive);
+  world->buses.inject_error(error_frame(can::error_class::protocol));
+  ASSERT_TRUE(world->until([&] { return counters().error_frames == 2; }));
+  EXPECT_EQ(world->net.bus_state(), can::BusState::passive) << "a protocol error says nothing of it";
+  world->buses.inject_error(error_frame(can::error_class::controller, 0x00));
+  ASSERT_TRUE(world->until([&] { return counters().error_frames == 3; }));
+  EXPECT_EQ(world->net.bus_state(), can::BusState::active) << "the controller's own word";
+}
+
+TEST_F(Conversation, NodeIdsOutsideOneTo127OrSharedAreRefused) {
+  auto& bus = world->buses.open();
+  NetworkConfig c;
+  c.nodes.dacs = 0;
+  EXPECT_THROW(DeviceNetwork(bus, c, [] { return std::chrono::nanoseconds{}; }), std::invalid_argument);
+  c.nodes.dacs = 128;
+  EXPECT_THROW(DeviceNetwork(bus, c, [] { return std::chrono::nanoseconds{}; }), std::invalid_argument);
+  c.nodes.dacs = c.nodes.navigation;
+  try {
+    DeviceNetwork n(bus, c, [] { return std::chrono::nanoseconds{}; });
+    ADD_FAILURE() << "a shared node ID was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("both dacs and navigation"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(Conversation, NodeEmulatorsRefuseAZeroPeriodOrTick) {
+  auto& bus = world->buses.open();
+  try {
+    plant::DownCounterNode n(bus, 0x20, 100ms, std::chrono::nanoseconds{0});
+    ADD_FAILURE() << "a zero tick was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("tick"), std::string::npos) << e.what();
+  }
+  try {
+    plant::NavigationNode n(bus, 0x21, std::chrono::nanoseconds{0});
+    ADD_FAILURE() << "a zero heartbeat period was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("heartbeat_period"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(plant::DacNode(bus, 0x22, -1ms), std::invalid_argument);
+}
+
 // The executive on the CAN drivers (simple_vehicle: a 1 s major cycle, 100 counts a second).
 class ExecutiveOnCan : public Conversation {
  protected:
@@ -340,6 +458,26 @@ TEST_F(ExecutiveOnCan, AnEmergencyLeadsToFlagMinusOneWithinOneMajorCycle) {
     return world->counters.remaining() == onboard::JetBuffer{} &&
            world->dacs.output() == onboard::DacCounts{};
   })) << "every actuator safe";
+}
+
+TEST_F(ExecutiveOnCan, AThrusterTheNodeReportsOnUncommandedAbortsWithinOneMajorCycle) {
+  Command c;
+  c.x = 0.15;  // channels 1 and 3
+  c.z = 0.1;
+  ASSERT_TRUE(world->cycle());
+  ASSERT_EQ(executive.major_cycle(&c, devices()).flag, onboard::Flag::ok);
+  ASSERT_TRUE(world->until([&] { return world->counters.thruster_on(1); }));
+
+  world->counters.switch_on_uncommanded(12, 1000);
+  world->cycle();
+  EXPECT_EQ(world->net.fault(), Fault::read_back_mismatch);
+  const auto t = executive.major_cycle(&c, devices());
+  EXPECT_EQ(t.flag, onboard::Flag::hardware_failure);
+  EXPECT_TRUE(executive.aborted());
+  ASSERT_TRUE(world->until([&] {
+    return world->counters.remaining() == onboard::JetBuffer{} &&
+           world->dacs.output() == onboard::DacCounts{};
+  })) << "every actuator safe, the uncommanded channel too";
 }
 
 }  // namespace

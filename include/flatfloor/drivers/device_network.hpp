@@ -29,8 +29,10 @@ struct NetworkConfig {
   bool inertial = true;  // sampler present (RateSource::inertial)
   std::size_t inertial_samples = 6;  // per major cycle (GYRBUF: 3 x 6)
   std::chrono::nanoseconds heartbeat_period{std::chrono::milliseconds(100)};
-  // A node is lost when no heartbeat came for this many periods (CANopen's consumer time); with
-  // the watchdog run at each collect, a stopped node is detected within 3 periods.
+  // A node is lost when no heartbeat came for this many periods (CANopen's consumer time). A
+  // heartbeat is stamped when the host handles it (in collect), so with the period equal to the
+  // major cycle (onboard's device factory) a stopped node is detected at the collect 3 major
+  // cycles after the one that took its last heartbeat (docs/can.md).
   double heartbeat_tolerance = 2.5;
   std::chrono::milliseconds read_back_timeout{20};
 };
@@ -73,7 +75,8 @@ class CanDownCounters final : public onboard::DownCounters {
   explicit CanDownCounters(DeviceNetwork& n) : net_(n) {}
   onboard::DeviceStatus load(const onboard::JetBuffer& counts) override;
   onboard::DeviceStatus all_off() override;
-  // Asks the node for its remaining counts and waits (read_back_timeout) for all 14 frames.
+  // Asks the node for its remaining counts and waits (read_back_timeout) for all 14 frames. A
+  // channel counting that was not loaded since the last all-off is a read-back mismatch.
   onboard::DeviceStatus read_back(onboard::JetBuffer& remaining) override;
  private:
   DeviceNetwork& net_;
@@ -123,7 +126,8 @@ class DeviceNetwork {
   using Waiter = std::function<bool(std::chrono::milliseconds)>;
 
   // Sets the bus's filters (the nodes' identifiers) and error mask (every class). Throws
-  // std::invalid_argument for inertial_samples outside 1..16 or a non-positive heartbeat period.
+  // std::invalid_argument for inertial_samples outside 1..16, a non-positive heartbeat period, or
+  // a node ID outside 1..127 or given to two nodes.
   DeviceNetwork(can::Bus& bus, const NetworkConfig& config, Clock clock, Waiter waiter = {});
   DeviceNetwork(const DeviceNetwork&) = delete;
   DeviceNetwork& operator=(const DeviceNetwork&) = delete;
@@ -192,6 +196,11 @@ class DeviceNetwork {
   std::uint16_t counter_commands_at_sync_ = 0;
   bool have_counter_status_ = false;
   std::uint64_t on_mask_ = 0;
+  // The channels loaded with a non-zero count since the last all-off (bit k: channel k + 1), now
+  // and as of this cycle's SYNC: a channel the node reports on outside this set was never
+  // commanded. Inside it, off is fine (the channel finished counting).
+  std::uint64_t loaded_ = 0;
+  std::uint64_t loaded_at_sync_ = 0;
   std::array<std::uint16_t, onboard::jet_channel_count> readback_{};
   std::uint32_t readback_frames_ = 0;  // bit k: frame k of the read-back came
   // DACs: last written, the write before, as of this cycle's SYNC, and the echo of the last write.
@@ -205,7 +214,7 @@ class DeviceNetwork {
   bool have_resolvers_ = false;
   bool resolvers_seeded_ = false;
   std::array<std::uint16_t, onboard::motor_count> last_angle_{};
-  onboard::ResolverCounts resolver_counts_{};
+  std::array<std::int64_t, onboard::motor_count> resolver_counts_{};
   // Sampler: this cycle's samples, one bit per index received.
   onboard::InertialSamples samples_;
   std::uint32_t sample_bits_ = 0;

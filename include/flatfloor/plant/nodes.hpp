@@ -30,7 +30,8 @@ struct NodeCounters {
 
 class Node {
  public:
-  // sync_timeout zero: no SYNC watchdog (the sensors' case).
+  // sync_timeout zero: no SYNC watchdog (the sensors' case). Throws std::invalid_argument for a
+  // non-positive heartbeat_period or a negative sync_timeout.
   Node(can::Bus& bus, std::uint8_t id, std::chrono::nanoseconds heartbeat_period,
        std::chrono::nanoseconds sync_timeout = {});
   virtual ~Node() = default;
@@ -88,12 +89,16 @@ inline constexpr std::chrono::milliseconds default_sync_timeout{300};
 // board's clock while above zero; the thruster of a channel is on while its count is.
 class DownCounterNode final : public Node {
  public:
+  // Throws std::invalid_argument for a non-positive tick (and as Node).
   DownCounterNode(can::Bus& bus, std::uint8_t id, std::chrono::nanoseconds heartbeat_period,
                   std::chrono::nanoseconds tick, std::chrono::nanoseconds sync_timeout = default_sync_timeout);
   const onboard::JetBuffer& remaining() const { return counts_; }
   bool thruster_on(std::size_t channel) const { return counts_.at(channel - 1) > 0; }
   // Ignores every command from now on and acknowledges none (a read-back disagreement on purpose).
   void set_deaf(bool deaf) { deaf_ = deaf; }
+  // A channel switches on by itself (a shorted driver, a flipped bit): its count is set with no
+  // command. An all-off clears it as any other.
+  void switch_on_uncommanded(std::size_t channel, std::uint16_t count) { counts_.at(channel - 1) = count; }
 
  protected:
   bool on_command(std::uint32_t function_code, const can::Frame& f) override;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace flatfloor::drivers {
@@ -33,6 +35,20 @@ DeviceNetwork::DeviceNetwork(can::Bus& bus, const NetworkConfig& config, Clock c
   if (config_.heartbeat_period <= std::chrono::nanoseconds{} || config_.heartbeat_tolerance < 1.0)
     throw std::invalid_argument(
         "NetworkConfig: heartbeat_period must be positive and heartbeat_tolerance at least 1");
+  const auto& ids = config_.nodes;
+  const std::array<std::pair<const char*, std::uint8_t>, 5> named = {
+      {{"counters", ids.counters}, {"dacs", ids.dacs}, {"resolvers", ids.resolvers},
+       {"inertial", ids.inertial}, {"navigation", ids.navigation}}};
+  for (std::size_t i = 0; i < named.size(); ++i) {
+    if (named[i].second < 1 || named[i].second > 127)
+      throw std::invalid_argument(std::string("NetworkConfig: node ID of ") + named[i].first + " is " +
+                                  std::to_string(named[i].second) + ", expected 1..127");
+    for (std::size_t j = 0; j < i; ++j)
+      if (named[j].second == named[i].second)
+        throw std::invalid_argument(std::string("NetworkConfig: node ID ") +
+                                    std::to_string(named[i].second) + " given to both " +
+                                    named[j].first + " and " + named[i].first);
+  }
   if (!waiter_) waiter_ = [this](std::chrono::milliseconds t) { return bus_.wait_readable(t); };
   const auto& n = config_.nodes;
   nodes_ = {Node{n.counters, true}, Node{n.dacs, config_.motors},
@@ -68,10 +84,12 @@ void DeviceNetwork::latch(Fault f, std::uint8_t node, std::uint16_t code) {
 // The commands that make every actuator safe; sent whatever the fault state.
 void DeviceNetwork::send_safe() {
   if (bus_.send(encode_control(function::rpdo2, config_.nodes.counters, Control::all_off)) ==
-      can::SendStatus::sent)
+      can::SendStatus::sent) {
     ++counter_commands_;
-  else
+    loaded_ = 0;
+  } else {
     ++counters_.send_failures;
+  }
   if (!config_.motors) return;
   dac_previous_ = dac_written_;
   dac_written_ = {};
@@ -84,6 +102,7 @@ void DeviceNetwork::sync() {
   ++counters_.cycles;
   sync_ = next_sync_counter(sync_);
   counter_commands_at_sync_ = counter_commands_;
+  loaded_at_sync_ = loaded_;
   dac_written_at_sync_ = dac_written_;
   have_counter_status_ = have_dac_output_ = have_resolvers_ = have_fix_ = false;
   sample_bits_ = 0;
@@ -190,6 +209,9 @@ void DeviceNetwork::handle_error(const can::Frame& f) {
     send_safe();
     return;
   }
+  // Only these classes say what state the controller is in; a protocol or acknowledgement error
+  // alone says nothing about it (its state reads active by default).
+  if ((report->classes & (can::error_class::controller | can::error_class::bus_off)) == 0) return;
   bus_state_ = report->state;
   switch (report->state) {
     case can::BusState::active: break;
@@ -208,7 +230,7 @@ void DeviceNetwork::handle_counters(std::uint32_t code, const can::Frame& f) {
     if (!count(decode_counter_status(f, s)) || !current(s.sync)) return;
     have_counter_status_ = true;
     on_mask_ = s.on_mask;
-    if (s.accepted != counter_commands_at_sync_) {
+    if (s.accepted != counter_commands_at_sync_ || (s.on_mask & ~loaded_at_sync_) != 0) {
       ++counters_.read_back_mismatches;
       latch(Fault::read_back_mismatch, config_.nodes.counters);
     }
@@ -255,7 +277,7 @@ void DeviceNetwork::handle_resolvers(std::uint32_t code, const can::Frame& f) {
   for (std::size_t k = 0; k < a.angle.size(); ++k) {
     // The shortest way round from the last angle: modulo-2^16 difference as a signed step.
     const auto step = static_cast<std::int16_t>(static_cast<std::uint16_t>(a.angle[k] - last_angle_[k]));
-    resolver_counts_[k] = resolvers_seeded_ ? resolver_counts_[k] + step : a.angle[k];
+    resolver_counts_[k] = resolvers_seeded_ ? resolver_counts_[k] + step : std::int64_t{a.angle[k]};
   }
   last_angle_ = a.angle;
   resolvers_seeded_ = true;
@@ -302,6 +324,8 @@ DeviceStatus CanDownCounters::load(const onboard::JetBuffer& counts) {
     if (load.size == 0) return true;
     if (!net_.send(encode_counter_load(net_.config_.nodes.counters, load))) return false;
     net_.counter_commands_ = static_cast<std::uint16_t>(net_.counter_commands_ + load.size);
+    for (std::size_t k = 0; k < load.size; ++k)
+      net_.loaded_ |= std::uint64_t{1} << (load.records[k].channel - 1);
     load.size = 0;
     return true;
   };
@@ -317,6 +341,7 @@ DeviceStatus CanDownCounters::all_off() {
   if (!net_.send(encode_control(function::rpdo2, net_.config_.nodes.counters, Control::all_off)))
     return DeviceStatus::failure;
   ++net_.counter_commands_;
+  net_.loaded_ = 0;
   return net_.fault_ == Fault::none ? DeviceStatus::ok : DeviceStatus::failure;
 }
 
@@ -330,6 +355,13 @@ DeviceStatus CanDownCounters::read_back(onboard::JetBuffer& remaining) {
   if (!net_.wait_for([this] { return net_.readback_frames_ == all; },
                      net_.config_.read_back_timeout))
     return net_.reading(false);
+  std::uint64_t counting = 0;
+  for (std::size_t k = 0; k < net_.readback_.size(); ++k)
+    if (net_.readback_[k] > 0) counting |= std::uint64_t{1} << k;
+  if ((counting & ~net_.loaded_) != 0) {
+    ++net_.counters_.read_back_mismatches;
+    net_.latch(Fault::read_back_mismatch, net_.config_.nodes.counters);
+  }
   remaining = net_.readback_;
   return net_.reading(true);
 }
@@ -354,7 +386,11 @@ DeviceStatus CanDacs::read_back(onboard::DacCounts& counts) {
 }
 
 DeviceStatus CanResolvers::read(onboard::ResolverCounts& counts) {
-  if (net_.have_resolvers_) counts = net_.resolver_counts_;
+  // The interface's counts are 32-bit: past 32768 turns they wrap modulo 2^32 (defined since
+  // C++20), which the executive's per-cycle differences do not see.
+  if (net_.have_resolvers_)
+    for (std::size_t k = 0; k < counts.size(); ++k)
+      counts[k] = static_cast<std::int32_t>(net_.resolver_counts_[k]);
   return net_.reading(net_.have_resolvers_);
 }
 

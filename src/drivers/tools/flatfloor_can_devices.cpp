@@ -73,13 +73,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 127));
   node->add_option("--frames", frames, "stop after handling this many frames")->capture_default_str();
   node->add_option("--timeout", timeout_s, "stop after this many seconds")->capture_default_str();
-  node->add_option("--heartbeat-ms", heartbeat_ms, "heartbeat period")->check(CLI::PositiveNumber);
-  node->add_option("--tick-us", tick_us, "down counters' clock tick (major cycle / SCLX)")
-      ->check(CLI::PositiveNumber)
+  // Lower bounds: the node's clock counts whole nanoseconds, and a period that rounds to zero
+  // would never elapse; 1 us and 1 ms are far below any real tick or heartbeat.
+  node->add_option("--heartbeat-ms", heartbeat_ms, "heartbeat period (1 ms to 1 h)")
+      ->check(CLI::Range(1.0, 3.6e6))
+      ->capture_default_str();
+  node->add_option("--tick-us", tick_us, "down counters' clock tick (major cycle / SCLX; 1 us to 1 h)")
+      ->check(CLI::Range(1.0, 3.6e9))
       ->capture_default_str();
   node->add_option("--sync-timeout-ms", sync_timeout_ms,
-                   "counters, dacs: outputs safe after this long without SYNC")
-      ->check(CLI::PositiveNumber);
+                   "counters, dacs: outputs safe after this long without SYNC (1 ms to 1 h)")
+      ->check(CLI::Range(1.0, 3.6e6));
   CLI11_PARSE(app, argc, argv);
 
   if (*dec) {

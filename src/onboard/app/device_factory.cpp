@@ -1,5 +1,6 @@
 #include "device_factory.hpp"
 
+#include <chrono>
 #include <stdexcept>
 
 #include "flatfloor/can/socketcan.hpp"
@@ -31,6 +32,12 @@ class CanDeviceSet final : public DeviceSet {
     drivers::NetworkConfig c;
     c.motors = vehicle.dof > 3;
     c.inertial = vehicle.rate_source == RateSource::inertial;
+    // The watchdog runs only at collect, once a major cycle: a heartbeat a cycle makes
+    // heartbeat_tolerance 2.5 mean "lost at the third collect without one". The nodes must be
+    // configured with the same period (flatfloor-can-devices node --heartbeat-ms: 100 by default,
+    // as the default major cycle).
+    c.heartbeat_period = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(vehicle.major_cycle));
     return c;
   }
 

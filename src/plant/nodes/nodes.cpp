@@ -1,6 +1,7 @@
 #include "flatfloor/plant/nodes.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "flatfloor/can/error_frame.hpp"
 
@@ -12,6 +13,11 @@ namespace function = drivers::function;
 Node::Node(can::Bus& bus, std::uint8_t id, std::chrono::nanoseconds heartbeat_period,
            std::chrono::nanoseconds sync_timeout)
     : bus_(bus), id_(id), heartbeat_period_(heartbeat_period), sync_timeout_(sync_timeout) {
+  // advance() sends one heartbeat per period elapsed: a zero period would never finish.
+  if (heartbeat_period_ <= std::chrono::nanoseconds{})
+    throw std::invalid_argument("node: heartbeat_period must be positive");
+  if (sync_timeout_ < std::chrono::nanoseconds{})
+    throw std::invalid_argument("node: sync_timeout must not be negative");
   // Everything addressed to this node's ID (unknown identifiers are counted), and SYNC.
   const std::array<can::Filter, 2> filters = {
       can::Filter{id, drivers::node_mask | can::eff_flag | can::rtr_flag},
@@ -96,7 +102,10 @@ void Node::send_emergency(std::uint16_t code, std::uint8_t error_register) {
 DownCounterNode::DownCounterNode(can::Bus& bus, std::uint8_t id,
                                  std::chrono::nanoseconds heartbeat_period,
                                  std::chrono::nanoseconds tick, std::chrono::nanoseconds sync_timeout)
-    : Node(bus, id, heartbeat_period, sync_timeout), tick_(tick) {}
+    : Node(bus, id, heartbeat_period, sync_timeout), tick_(tick) {
+  if (tick_ <= std::chrono::nanoseconds{})
+    throw std::invalid_argument("down counter node: tick must be positive");
+}
 
 bool DownCounterNode::on_command(std::uint32_t code, const can::Frame& f) {
   if (code == function::rpdo1) {
