@@ -116,6 +116,9 @@ ChannelConfig read_channel(Reader& r, std::string_view section, const ChannelCon
   c.reorder = probability("reorder", fallback.reorder);
   c.reorder_delay = seconds(r.real(section, "reorder_delay", to_seconds(fallback.reorder_delay),
                                    0.0, 60.0, "a delay in s, 0..60"));
+  c.queue_limit = static_cast<std::size_t>(
+      r.integer(section, "queue_limit", static_cast<std::int64_t>(fallback.queue_limit), 1,
+                1'000'000, "a number of frames, 1..1000000"));
   return c;
 }
 
@@ -140,6 +143,8 @@ IsoTpConfig LinkConfig::isotp(Role role) const {
   c.st_min = can.st_min;
   c.n_bs = can.n_bs;
   c.n_cr = can.n_cr;
+  c.n_as = can.n_as;
+  c.n_wft_max = can.n_wft_max;
   return c;
 }
 
@@ -207,6 +212,10 @@ LinkConfig load_link_config(const std::filesystem::path& path) {
       std::lround(1000.0 * r.real("can", "n_bs", 1.0, 0.001, 60.0, "a timeout in s, 0.001..60")));
   c.can.n_cr = std::chrono::milliseconds(
       std::lround(1000.0 * r.real("can", "n_cr", 1.0, 0.001, 60.0, "a timeout in s, 0.001..60")));
+  c.can.n_as = std::chrono::milliseconds(
+      std::lround(1000.0 * r.real("can", "n_as", 1.0, 0.001, 60.0, "a timeout in s, 0.001..60")));
+  c.can.n_wft_max = static_cast<std::uint8_t>(
+      r.integer("can", "n_wft_max", 10, 0, 255, "0..255 wait frames"));
 
   c.emulator.seed = static_cast<std::uint64_t>(
       r.integer("emulator", "seed", 1, 0, std::numeric_limits<std::int64_t>::max(), "a seed >= 0"));

@@ -30,6 +30,10 @@ void Channel::flip_bits(std::vector<std::uint8_t>& bytes) {
 void Channel::push(std::span<const std::uint8_t> unit, EmulatorClock::time_point now) {
   ++counters_.units;
   const std::uint64_t index = entered_++;
+  if (queue_.size() >= config_.queue_limit) {
+    ++counters_.overflow;
+    return;
+  }
   // Occupancy of the link: the unit and its two delimiters.
   const auto bits = 8.0 * static_cast<double>(unit.size() + 2);
   const EmulatorClock::time_point start = std::max(now, link_free_);

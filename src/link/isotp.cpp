@@ -207,7 +207,14 @@ void IsoTpChannel::on_flow_control(std::span<const std::uint8_t> data, IsoTpCloc
       state_ = State::send_consecutive;
       due_ = now;
       return;
-    case fc_wait: due_ = now + config_.n_bs; return;
+    case fc_wait:
+      if (++waits_ > config_.n_wft_max) {
+        ++counters_.timeouts;
+        state_ = State::idle;
+        return;
+      }
+      due_ = now + config_.n_bs;
+      return;
     default:  // overflow, or a reserved status: the peer will not take this PDU
       ++counters_.refused;
       state_ = State::idle;
@@ -249,6 +256,7 @@ void IsoTpChannel::transmit(IsoTpClock::time_point now) {
       state_ = State::idle;
     } else if (index_ == 1 || (block_left_ != 0 && --block_left_ == 0)) {
       state_ = State::wait_flow_control;
+      waits_ = 0;
       due_ = now + config_.n_bs;
     } else {
       due_ = now + gap_;
@@ -257,7 +265,10 @@ void IsoTpChannel::transmit(IsoTpClock::time_point now) {
 }
 
 void IsoTpChannel::expire(IsoTpClock::time_point now) {
-  if (state_ == State::wait_flow_control && now > due_) {
+  // A frame still unsent N_As after it was due: transmit found the bus busy all that time.
+  const bool sending_overdue = (state_ == State::send_first || state_ == State::send_consecutive) &&
+                               now > due_ + config_.n_as;
+  if ((state_ == State::wait_flow_control && now > due_) || sending_overdue) {
     ++counters_.timeouts;
     state_ = State::idle;
   }

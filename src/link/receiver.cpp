@@ -15,8 +15,12 @@ std::optional<Received> Receiver::accept(std::span<const std::uint8_t> bytes) {
     ++counters_.reject;
     return std::nullopt;
   }
-  if (frame.type == MessageType::hello) {
+  // Only the first hello restarts the window (the peer's numbering is unknown until then). After
+  // it a hello must be newer like any frame: under reordering a delayed or replayed hello would
+  // otherwise reopen the window to commands already accepted.
+  if (frame.type == MessageType::hello && !hello_accepted_) {
     sequence_.restart(frame.seq);
+    hello_accepted_ = true;
   } else if (!sequence_.accept(frame.seq, counters_)) {
     return std::nullopt;
   }

@@ -18,3 +18,11 @@ add_test(NAME cli_roundtrip
 set_tests_properties(cli_roundtrip PROPERTIES LABELS unit)
 flatfloor_test(test_dissector SOURCES test_dissector.cpp DEPS flatfloor_link LABELS unit)
 flatfloor_test(test_session SOURCES test_session.cpp DEPS flatfloor_link LABELS unit)
+flatfloor_test(test_receiver_window SOURCES test_receiver_window.cpp DEPS flatfloor_link LABELS unit)
+# Counting allocations replaces the global operator new, which the sanitizers own.
+if(NOT FLATFLOOR_SANITIZE)
+  flatfloor_test(test_link_no_allocation SOURCES test_no_allocation.cpp DEPS flatfloor_link
+                 LABELS unit)
+endif()
+flatfloor_test(test_emulator_queue SOURCES test_emulator_queue.cpp DEPS flatfloor_link LABELS unit)
+flatfloor_test(test_isotp_timeouts SOURCES test_isotp_timeouts.cpp DEPS flatfloor_link LABELS unit)

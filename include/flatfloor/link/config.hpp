@@ -25,6 +25,8 @@ struct CanLinkConfig {
   std::uint8_t st_min = 0;
   std::chrono::milliseconds n_bs{1000};
   std::chrono::milliseconds n_cr{1000};
+  std::chrono::milliseconds n_as{1000};
+  std::uint8_t n_wft_max = 10;
 };
 
 struct LinkConfig {

@@ -10,11 +10,15 @@
 //   - loss, bit errors (each bit flipped with probability bit_error_rate), duplication (a second
 //     copy right behind the first) and reordering (a unit held back reorder_delay longer, so that
 //     later ones may overtake it);
+//   - a queue of at most queue_limit units: a sender faster than the rate limit would otherwise grow
+//     memory and latency without bound; a unit that finds the queue full is dropped (`overflow`)
+//     before it occupies the link, as a full relay buffer drops it;
 // all drawn from one seeded generator in a fixed order: the same seed and the same input give the
 // same output, bit for bit. Time is a parameter of every call, so tests run in simulated time and
 // the process (flatfloor-link-emu) passes the monotonic clock.
 
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <random>
@@ -34,6 +38,9 @@ struct ChannelConfig {
   double duplicate = 0.0;
   double reorder = 0.0;
   std::chrono::nanoseconds reorder_delay{0};
+  // 512 frames: a full queue of 25-byte command frames is 10 s of the 10 kbit/s uplink, far beyond
+  // the 0.27 s delay, yet a burst of a few hundred frames (a test, a reconnect) still passes whole.
+  std::size_t queue_limit = 512;
 };
 
 struct EmulatorConfig {
@@ -51,6 +58,7 @@ struct ChannelCounters {
   std::uint64_t bits_flipped = 0;
   std::uint64_t duplicated = 0;
   std::uint64_t reordered = 0;  // delivered after a unit that entered later
+  std::uint64_t overflow = 0;   // dropped on entry: the queue held queue_limit units
 };
 
 class Channel {
@@ -69,6 +77,7 @@ class Channel {
   }
 
   std::optional<EmulatorClock::time_point> next_due() const;
+  std::size_t queued() const { return queue_.size(); }
   const ChannelCounters& counters() const { return counters_; }
   const ChannelConfig& config() const { return config_; }
 

@@ -46,12 +46,18 @@ struct IsoTpConfig {
   std::uint8_t st_min = 0;      // flow control sent: ISO 15765-2 STmin byte
   std::chrono::milliseconds n_bs{1000};  // longest wait for the peer's flow control
   std::chrono::milliseconds n_cr{1000};  // longest wait for the peer's next consecutive frame
+  // Longest a due frame may wait for room on the bus (a bus that stays busy gives up the PDU).
+  std::chrono::milliseconds n_as{1000};
+  // N_WFTmax: flow-control "wait" frames taken in a row; one more gives up the PDU, so that a peer
+  // that waits for ever cannot keep the channel sending (ISO 15765-2 leaves the value to the
+  // application; 10 at the 1 s N_Bs bounds a stuck PDU to about 11 s).
+  std::uint8_t n_wft_max = 10;
 };
 
 struct IsoTpCounters {
   std::uint64_t sent = 0;             // PDUs sent completely
   std::uint64_t received = 0;         // PDUs reassembled
-  std::uint64_t timeouts = 0;         // N_Bs or N_Cr expired
+  std::uint64_t timeouts = 0;         // N_As, N_Bs or N_Cr expired, or more than N_WFTmax waits
   std::uint64_t sequence_errors = 0;  // a consecutive frame out of order
   std::uint64_t overflows = 0;        // a first frame longer than isotp_max_pdu
   std::uint64_t refused = 0;          // the peer answered overflow, or sent a reserved status
@@ -147,6 +153,7 @@ class IsoTpChannel {
   std::size_t index_ = 0;  // next CAN frame of the PDU
   std::uint8_t block_left_ = 0;  // frames left in the block, 0 = unlimited
   std::chrono::microseconds gap_{0};
+  std::uint8_t waits_ = 0;  // flow-control "wait" frames since the last first frame or block
   IsoTpClock::time_point due_{};  // next frame to send, or the flow-control deadline
 };
 

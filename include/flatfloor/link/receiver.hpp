@@ -22,7 +22,8 @@ class Receiver {
  public:
   Receiver(MessageFormat format, Direction direction) : format_(format), direction_(direction) {}
 
-  // One candidate frame (after serial deframing or ISO-TP reassembly).
+  // One candidate frame (after serial deframing or ISO-TP reassembly). The first hello sets the
+  // sequence window to its number; every later frame, hellos included, must be newer.
   std::optional<Received> accept(std::span<const std::uint8_t> bytes);
 
   LinkCounters& counters() { return counters_; }
@@ -32,6 +33,7 @@ class Receiver {
   MessageFormat format_;
   Direction direction_;
   SequenceFilter sequence_;
+  bool hello_accepted_ = false;
   LinkCounters counters_;
 };
 

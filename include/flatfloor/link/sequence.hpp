@@ -15,7 +15,7 @@ class SequenceFilter {
  public:
   // True when seq is newer than the last accepted (or is the first); counts gaps and duplicates.
   bool accept(std::uint16_t seq, LinkCounters& counters);
-  // A hello starts a new session: the peer may have restarted its numbering.
+  // The peer's first hello: its numbering may start anywhere.
   void restart(std::uint16_t seq) { last_ = seq; }
   std::optional<std::uint16_t> last() const { return last_; }
 

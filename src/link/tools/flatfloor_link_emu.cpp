@@ -34,6 +34,7 @@ struct Side {
   UnitSplitter splitter;
   Clock::time_point retry_at{};
   std::uint64_t undeliverable = 0;  // units that arrived while this side was down
+  std::uint64_t unwritten = 0;      // units the device could not take at once
 };
 
 void read_into(Side& side, Channel& channel, Clock::time_point now) {
@@ -57,16 +58,23 @@ void deliver(Channel& channel, Side& to, Clock::time_point now) {
     line.push_back(0);
     line.insert(line.end(), unit.begin(), unit.end());
     line.push_back(0);
-    if (!to.port.up() || !to.port.write(line)) ++to.undeliverable;
+    // No waiting: a device that is full must not hold up the other direction. The rest of a
+    // partly written unit is lost; the next unit's leading 0x00 ends it on the receiving side.
+    if (!to.port.up()) {
+      ++to.undeliverable;
+    } else if (!to.port.write(line, 0)) {
+      ++to.unwritten;
+    }
   });
 }
 
-std::string counters_json(const ChannelCounters& c, std::uint64_t undeliverable) {
+std::string counters_json(const ChannelCounters& c, const Side& to) {
   return fmt::format(
       R"({{"units": {}, "delivered": {}, "bytes": {}, "lost": {}, "corrupted": {}, )"
-      R"("bits_flipped": {}, "duplicated": {}, "reordered": {}, "undeliverable": {}}})",
+      R"("bits_flipped": {}, "duplicated": {}, "reordered": {}, "overflow": {}, )"
+      R"("undeliverable": {}, "unwritten": {}}})",
       c.units, c.delivered, c.bytes, c.lost, c.corrupted, c.bits_flipped, c.duplicated,
-      c.reordered, undeliverable);
+      c.reordered, c.overflow, to.undeliverable, to.unwritten);
 }
 
 }  // namespace
@@ -134,8 +142,8 @@ int main(int argc, char** argv) {
       const auto wait = std::chrono::ceil<std::chrono::milliseconds>(wake - Clock::now());
       poll(fds.data(), count, static_cast<int>(std::max<std::int64_t>(0, wait.count())));
     }
-    std::cout << R"({"uplink": )" << counters_json(uplink.counters(), vehicle.undeliverable)
-              << R"(, "downlink": )" << counters_json(downlink.counters(), ground.undeliverable)
+    std::cout << R"({"uplink": )" << counters_json(uplink.counters(), vehicle)
+              << R"(, "downlink": )" << counters_json(downlink.counters(), ground)
               << "}" << std::endl;
     return 0;
   } catch (const std::exception& e) {
