@@ -24,7 +24,7 @@ std::optional<std::size_t> payload_words(std::uint8_t type) {
     case MessageType::command: return 7;
     case MessageType::stop: return 0;
     case MessageType::abort: return 0;
-    case MessageType::telemetry: return 18;
+    case MessageType::telemetry: return 20;
   }
   return std::nullopt;
 }

@@ -100,7 +100,7 @@ void encode_report_stop(Frame& out) {
 }
 
 void encode_telemetry(const Telemetry& t, const MessageFormat& format, Frame& out) {
-  std::array<std::uint16_t, 18> words{};
+  std::array<std::uint16_t, 20> words{};
   std::uint16_t saturated = 0;
   const auto pose = pose_of(t);
   for (std::size_t k = 0; k < pose_words; ++k) {
@@ -124,6 +124,8 @@ void encode_telemetry(const Telemetry& t, const MessageFormat& format, Frame& ou
   for (std::size_t i = 0; i < counts.size(); ++i) {
     words[11 + i] = static_cast<std::uint16_t>(counts[i] & 0xFFFFU);
   }
+  words[18] = t.limited;
+  words[19] = static_cast<std::uint16_t>(t.hold);
   set_payload(out, MessageType::telemetry, words);
 }
 
@@ -178,6 +180,10 @@ std::optional<Message> decode_telemetry(std::span<const std::uint16_t> w,
   t.saturated = w[10];
   if ((t.saturated & ~0x3FU) != 0) return std::nullopt;
   t.uplink = LinkCounters{w[11], w[12], w[13], w[14], w[15], w[16], w[17]};
+  t.limited = w[18];
+  if ((t.limited & ~(z_clamped | pitch_clamped)) != 0) return std::nullopt;
+  if (w[19] > static_cast<std::uint16_t>(HoldCause::hardware_failure)) return std::nullopt;
+  t.hold = static_cast<HoldCause>(w[19]);
   return t;
 }
 

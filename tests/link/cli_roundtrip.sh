@@ -42,15 +42,19 @@ log=$("$link" encode --transport can --type command --seq 42 --words "$words")
 expect can-log "(0.000000) vcan0 100#10161007002A1388" "$(sed -n 1p <<<"$log")"
 out=$("$link" decode --transport can <<<"$log")
 expect can-decode "$json" "$(sed -n 1p <<<"$out")"
-tele=$("$link" encode --transport can --type telemetry --seq 1 --words 1,2,3,4,5,6,0,0,9,0,0,0,0,0,0,0,0,0)
+tele=$("$link" encode --transport can --type telemetry --seq 1 --words 1,2,3,4,5,6,0,0,9,0,0,0,0,0,0,0,0,0,1,2)
 expect can-telemetry-id 7 "$(grep -c ' 101#' <<<"$tele")"
 out=$("$link" decode --transport can <<<"$tele
 not a candump line")
-expect can-telemetry '{"type": "telemetry", "seq": 1, "words": [1, 2, 3, 4, 5, 6, 0, 0, 9, 0, 0, 0, 0, 0, 0, 0, 0, 0]}' "$(sed -n 1p <<<"$out")"
+expect can-telemetry '{"type": "telemetry", "seq": 1, "words": [1, 2, 3, 4, 5, 6, 0, 0, 9, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 2]}' "$(sed -n 1p <<<"$out")"
 expect can-bad-line 1 "$(grep -c '"bad_lines": 1}' <<<"$out")"
 
 pdu=$("$link" encode --transport isotp --type command --seq 42 --words "$words")
 expect isotp-decode "$json" "$("$link" decode --transport isotp <<<"$pdu" | sed -n 1p)"
+
+# Protocol version 1's telemetry (18 words, without the limit flags and the hold cause).
+out=$("$link" encode --transport serial --type telemetry --seq 1 --words 1,2,3,4,5,6,0,0,9,0,0,0,0,0,0,0,0,0 | "$link" decode --hex)
+expect version-1-telemetry 1 "$(grep -c '^{"counters": {"accepted": 0, .*"reject": 1,' <<<"$out")"
 
 out=$("$link" encode --transport serial --type 0x7e --seq 1 --words 1 | "$link" decode --hex)
 expect unknown-type 1 "$(grep -c '^{"counters": {"accepted": 0, .*"reject": 1,' <<<"$out")"

@@ -49,6 +49,8 @@ class MessageSource {
     t.overruns = static_cast<std::uint16_t>(word(0, 65535));
     t.uplink = LinkCounters{static_cast<std::uint64_t>(word(0, 65535)), 1, 2, 3, 4, 5,
                             static_cast<std::uint64_t>(word(0, 65535))};
+    t.limited = static_cast<std::uint16_t>(word(0, z_clamped | pitch_clamped));
+    t.hold = static_cast<HoldCause>(word(0, static_cast<int>(HoldCause::hardware_failure)));
     return t;
   }
   Hello hello() {

@@ -291,10 +291,54 @@ Telemetry example_telemetry() {
   return t;
 }
 
-TEST(Telemetry, LayoutOfTheEighteenWords) {
+TEST(Telemetry, LayoutOfTheTwentyWords) {
   EXPECT_EQ(encoded(example_telemetry()),
             frame_of(MessageType::telemetry, 0,
-                     {5000, 12345, 6789, 300, -1000, 500, 0, 0, 1234, 0, 0, 1233, 0, 0, 0, 1, 0, 0}));
+                     {5000, 12345, 6789, 300, -1000, 500, 0, 0, 1234, 0, 0, 1233, 0, 0, 0, 1, 0, 0,
+                      0, 0}));
+  Telemetry clamped = example_telemetry();
+  clamped.limited = z_clamped | pitch_clamped;
+  clamped.hold = HoldCause::link_watchdog;
+  const Frame f = encoded(clamped);
+  EXPECT_EQ(f.words[18], 3);
+  EXPECT_EQ(f.words[19], 2);
+}
+
+TEST(Telemetry, RoundTripsLimitFlagsAndEveryHoldCause) {
+  for (const auto hold : {HoldCause::none, HoldCause::no_command, HoldCause::link_watchdog,
+                          HoldCause::non_finite, HoldCause::not_ready,
+                          HoldCause::hardware_failure}) {
+    Telemetry t = example_telemetry();
+    t.limited = z_clamped;
+    t.hold = hold;
+    const auto m = decode_message(encoded(t), flatfloor_format);
+    ASSERT_TRUE(m);
+    EXPECT_EQ(std::get<Telemetry>(*m).hold, hold);
+    EXPECT_EQ(std::get<Telemetry>(*m).limited, z_clamped);
+  }
+  Frame bad_limit = encoded(example_telemetry());
+  bad_limit.words[18] = 4;  // no third limit
+  EXPECT_FALSE(decode_message(bad_limit, flatfloor_format));
+  Frame bad_hold = encoded(example_telemetry());
+  bad_hold.words[19] = 6;  // one past hardware_failure
+  EXPECT_FALSE(decode_message(bad_hold, flatfloor_format));
+}
+
+TEST(Telemetry, TheReportProfileCarriesTheSameStatusWords) {
+  Telemetry t = example_telemetry();
+  t.limited = pitch_clamped;
+  t.hold = HoldCause::not_ready;
+  t.flag = ExecutiveFlag::not_ready;
+  const Frame f = encoded(t, report_format);
+  EXPECT_EQ(f, encoded(t)) << "the profile changes the stop convention, not the layout";
+  EXPECT_EQ(std::get<Telemetry>(*decode_message(f, report_format)), t);
+}
+
+TEST(Telemetry, AVersion1FrameOfEighteenWordsIsRejected) {
+  const Frame f = encoded(example_telemetry());
+  const Frame version_1 =
+      make_frame(MessageType::telemetry, 0, std::span<const std::uint16_t>(f.words.data(), 18));
+  EXPECT_FALSE(decode_message(version_1, flatfloor_format));
 }
 
 TEST(Telemetry, RoundTripsStatusAndCounters) {
@@ -365,7 +409,7 @@ TEST(Hello, RoundTripsAndChecksItsRanges) {
   h.mode = CommandMode::rate;
   h.profile = Profile::report;
   const Frame f = encoded(h);
-  EXPECT_EQ(f, frame_of(MessageType::hello, 0, {1, 1, 500, 20000, 50, 0, 1}));
+  EXPECT_EQ(f, frame_of(MessageType::hello, 0, {2, 1, 500, 20000, 50, 0, 1}));
   EXPECT_EQ(std::get<Hello>(*decode_message(f, flatfloor_format)), h);
   for (std::size_t word : {1, 2, 3, 4, 5, 6}) {
     Frame bad = f;
@@ -387,7 +431,11 @@ TEST(Hello, MismatchSaysWhichValueDiffersOnWhichSide) {
   EXPECT_EQ(*hello_mismatch(tom_b, mainframe),
             "profile differs: TOM-B (this end) has report, mainframe (peer) has flatfloor");
   tom_b.profile = Profile::flatfloor;
-  for (auto change : {+[](Hello& h) { h.version = 2; }, +[](Hello& h) { h.scale.ua = 1; },
+  Hello version_1 = tom_b;
+  version_1.version = 1;
+  EXPECT_EQ(*hello_mismatch(mainframe, version_1),
+            "protocol version differs: mainframe (this end) has 2, TOM-B (peer) has 1");
+  for (auto change : {+[](Hello& h) { h.version = 1; }, +[](Hello& h) { h.scale.ua = 1; },
                       +[](Hello& h) { h.major_cycle_ms = 200; },
                       +[](Hello& h) { h.mode = CommandMode::rate; }}) {
     Hello peer = tom_b;

@@ -135,7 +135,8 @@ TEST(EmulatorProcess, RelaysBothWaysAfterTheDelayAndReportsCounters) {
   EXPECT_NE(output.find(R"({"uplink": {"units": 10, "delivered": 10, "bytes": 230, "lost": 0)"),
             std::string::npos)
       << output;
-  EXPECT_NE(output.find(R"("downlink": {"units": 1, "delivered": 1, "bytes": 45,)"), std::string::npos)
+  // The telemetry frame's 48 bytes plus COBS's code byte, between the delimiters.
+  EXPECT_NE(output.find(R"("downlink": {"units": 1, "delivered": 1, "bytes": 49,)"), std::string::npos)
       << output;
   std::filesystem::remove(config);
 }

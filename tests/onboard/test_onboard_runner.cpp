@@ -248,6 +248,72 @@ TEST_F(OnboardRunner, CommandsInTelemetryOutWatchdogHoldResumeAndStop) {
   EXPECT_THAT(log_.str(), HasSubstr("stopped by the mainframe"));
 }
 
+TEST_F(OnboardRunner, ClampFlagsAndTheHoldCauseReachTheMainframe) {
+  hello();
+  EXPECT_EQ(cycle().hold, link::HoldCause::no_command);
+
+  // Z asked 2 m and pitch 0.5 rad, beyond the simple vehicle's 0.5 m and the default 20 degrees:
+  // the Z motor runs to the limit, (0.5 - 0) m / 3 s * 100 counts per m/s = 16.7 -> 17 counts
+  // (test_onboard_executive's clamp case at 0.6 m gives the same), and both clamps are flagged.
+  Command beyond;
+  beyond.y = -0.2;
+  beyond.z = 2.0;
+  beyond.pitch = 0.5;
+  mainframe_.send(beyond);
+  auto t = cycle();
+  EXPECT_EQ(t.hold, link::HoldCause::none);
+  EXPECT_EQ(t.limited, link::z_clamped | link::pitch_clamped);
+  EXPECT_EQ(fake_.dacs.written[0], 17);
+
+  // Inside the travel: no flag.
+  mainframe_.send(Command{0.0, 0.0, -0.2, 0.3, 0.0, 0.0, CommandMode::position});
+  t = cycle();
+  EXPECT_EQ(t.limited, 0u);
+  EXPECT_EQ(t.hold, link::HoldCause::none);
+
+  // Silence for K = 3 cycles: the third is the watchdog's hold, and the mainframe sees why.
+  EXPECT_EQ(cycle().hold, link::HoldCause::none);
+  EXPECT_EQ(cycle().hold, link::HoldCause::none);
+  t = cycle();
+  EXPECT_EQ(t.hold, link::HoldCause::link_watchdog);
+  EXPECT_EQ(t.flag, link::ExecutiveFlag::ok) << "a hold for the link is not a device's FLAG";
+  EXPECT_EQ(t.limited, 0u) << "no command was fixed in a held cycle";
+  EXPECT_EQ(fake_.journal, safe_outputs);
+
+  mainframe_.send(beyond);
+  t = cycle();
+  EXPECT_EQ(t.hold, link::HoldCause::none);
+  EXPECT_EQ(t.limited, link::z_clamped | link::pitch_clamped);
+  mainframe_.send(link::Stop{});
+  EXPECT_EQ(last_cycle(), RunResult::stopped);
+}
+
+TEST(DownlinkTelemetry, MapsEveryHoldAndLimitOfTheExecutive) {
+  Telemetry executive;
+  executive.limited = z_limited | pitch_limited;
+  executive.hold = Hold::not_ready;
+  executive.flag = Flag::not_ready;
+  auto t = downlink_telemetry(executive, 70000, link::LinkCounters{});
+  EXPECT_EQ(t.limited, link::z_clamped | link::pitch_clamped);
+  EXPECT_EQ(t.hold, link::HoldCause::not_ready);
+  EXPECT_EQ(t.flag, link::ExecutiveFlag::not_ready);
+  EXPECT_EQ(t.overruns, 65535u);
+  const std::array<std::pair<Hold, link::HoldCause>, 6> holds = {{
+      {Hold::none, link::HoldCause::none},
+      {Hold::no_command, link::HoldCause::no_command},
+      {Hold::link_watchdog, link::HoldCause::link_watchdog},
+      {Hold::non_finite, link::HoldCause::non_finite},
+      {Hold::not_ready, link::HoldCause::not_ready},
+      {Hold::hardware_failure, link::HoldCause::hardware_failure},
+  }};
+  for (const auto& [hold, cause] : holds) {
+    executive.hold = hold;
+    EXPECT_EQ(downlink_telemetry(executive, 0, {}).hold, cause);
+  }
+  executive.limited = pitch_limited;
+  EXPECT_EQ(downlink_telemetry(executive, 0, {}).limited, link::pitch_clamped);
+}
+
 TEST_F(OnboardRunner, TheDeviceSetBeginsEveryMajorCycleBeforeTheExecutive) {
   cycle_start_ = &journalled_start_;
   hello();
@@ -284,6 +350,7 @@ TEST_F(OnboardRunner, HardwareFailureSendsTheFailureWordsAndExitsNonZero) {
   ASSERT_TRUE(t);
   EXPECT_EQ(t->flag, link::ExecutiveFlag::hardware_failure);
   EXPECT_DOUBLE_EQ(t->x, -99.0 / 1000.0);  // WAIT's -99 in every word, at UL = 1000
+  EXPECT_EQ(t->hold, link::HoldCause::hardware_failure);
   ASSERT_EQ(result_.wait_for(patience), std::future_status::ready);
   const RunResult result = result_.get();
   EXPECT_EQ(result, RunResult::hardware_failure);

@@ -5,7 +5,7 @@
 # Checks, on vcan0 with the default identifiers of config/link.toml (uplink 0x100, downlink 0x101):
 #   up-to-isotprecv    flatfloor-link send (mainframe) -> isotprecv: the PDU is the link frame
 #                      that flatfloor-link encode prints, byte for byte;
-#   down-to-isotprecv  the same for a 44-byte telemetry frame from TOM-B's side;
+#   down-to-isotprecv  the same for a 48-byte telemetry frame from TOM-B's side;
 #   isotpsend-to-link  isotpsend -> flatfloor-link receive (TOM-B): the frame is accepted;
 #   padded-frames      isotpsend with padding (-p AA:AA) -> flatfloor-link receive: accepted;
 #   candump-decode     a candump log of a real exchange, decoded by flatfloor-link decode.
@@ -19,7 +19,7 @@ link=$build/bin/flatfloor-link
 
 command_words=5000,12345,6789,300,-1000,500,1
 command_json='{"type": "command", "seq": 7, "words": [5000, 12345, 6789, 300, -1000, 500, 1]}'
-telemetry_words=5000,12345,6789,300,-1000,500,0,0,1234,0,0,1233,0,0,0,1,0,0
+telemetry_words=5000,12345,6789,300,-1000,500,0,0,1234,0,0,1233,0,0,0,1,0,0,0,0
 
 normal() { tr -s ' \n' ' ' | sed 's/^ //; s/ $//'; }
 start() {

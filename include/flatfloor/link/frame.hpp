@@ -29,7 +29,7 @@ enum class MessageType : std::uint8_t {
 
 inline constexpr std::size_t header_words = 2;
 inline constexpr std::size_t crc_words = 2;
-// Room for the largest message (telemetry, 17 words) with space to grow; a longer frame is an
+// Room for the largest message (telemetry, 20 words) with space to grow; a longer frame is an
 // error, and the serial receiver gives up on a block after max_frame_bytes without waiting for it.
 inline constexpr std::size_t max_payload_words = 32;
 inline constexpr std::size_t max_frame_words = header_words + max_payload_words + crc_words;

@@ -31,7 +31,8 @@
 
 namespace flatfloor::link {
 
-inline constexpr std::uint16_t protocol_version = 1;
+// 2: telemetry carries the executive's limit flags and hold cause (words 19 and 20).
+inline constexpr std::uint16_t protocol_version = 2;
 // The report's sentinel: stop (report lines 6776-6777) and hardware failure (WAIT, line 6998).
 inline constexpr std::int16_t report_sentinel = -99;
 
@@ -70,6 +71,21 @@ struct Abort {
 // The executive's FLAG (WAIT, report lines 6930-6945).
 enum class ExecutiveFlag : std::int16_t { ok = 0, not_ready = 1, hardware_failure = -1 };
 
+// Telemetry::limited bits: this cycle's command was clamped to the vehicle's travel (issue: Z to
+// +/-20 in, pitch to +/-20 degrees).
+inline constexpr std::uint16_t z_clamped = 1U << 0;
+inline constexpr std::uint16_t pitch_clamped = 1U << 1;
+
+// Why the executive left every actuator safe this cycle (onboard::Hold, in its order).
+enum class HoldCause : std::uint16_t {
+  none = 0,
+  no_command = 1,        // no valid command since start-up
+  link_watchdog = 2,     // no valid command for K major cycles
+  non_finite = 3,        // a NaN or infinite command, reading or intermediate value
+  not_ready = 4,         // a device had no reading at the deadline (FLAG 1)
+  hardware_failure = 5,  // a device failed (FLAG -1)
+};
+
 struct Telemetry {
   // XMIT's six words (report lines 7017-7050): TOM-B's position, m and rad, floor frame. On a
   // hardware failure they travel as -99 each (WAIT, line 6998) and decode as -99 / UL or UA.
@@ -84,6 +100,8 @@ struct Telemetry {
   std::uint16_t overruns = 0;     // major cycles that ran past their period
   std::uint16_t saturated = 0;    // bit k: position word k+1 did not fit and holds its limit
   LinkCounters uplink;            // TOM-B's receive counters, each sent modulo 2^16
+  std::uint16_t limited = 0;      // z_clamped, pitch_clamped
+  HoldCause hold = HoldCause::none;
   bool operator==(const Telemetry&) const = default;
 };
 
@@ -103,7 +121,7 @@ std::optional<FieldError> encode_message(const Message& message, const MessageFo
                                          Frame& out);
 
 // nullopt when a field is outside its range (a reject): mode not 0/1, a zero scale, an unknown
-// FLAG, a hardware-failure FLAG without the -99 words.
+// FLAG, a hardware-failure FLAG without the -99 words, an unknown limit bit or hold cause.
 std::optional<Message> decode_message(const Frame& frame, const MessageFormat& format);
 
 // The hello check: nullopt when both ends may run, else which value differs on which side.

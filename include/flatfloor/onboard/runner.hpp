@@ -42,7 +42,8 @@ std::optional<std::string> config_mismatch(const VehicleConfig& vehicle, const s
 link::Hello onboard_hello(const link::LinkConfig& link);
 
 // XMIT's telemetry as the link carries it: position, FLAG, the cycle counter, the schedule's
-// overruns (saturated at 65535) and the uplink's counters.
+// overruns (saturated at 65535), the uplink's counters, the command's clamp flags and the hold
+// cause.
 link::Telemetry downlink_telemetry(const Telemetry& telemetry, std::uint64_t overruns,
                                    const link::LinkCounters& uplink);
 

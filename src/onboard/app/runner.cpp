@@ -57,6 +57,23 @@ link::ExecutiveFlag link_flag(Flag flag) {
   return link::ExecutiveFlag::hardware_failure;
 }
 
+link::HoldCause link_hold(Hold hold) {
+  switch (hold) {
+    case Hold::none: return link::HoldCause::none;
+    case Hold::no_command: return link::HoldCause::no_command;
+    case Hold::link_watchdog: return link::HoldCause::link_watchdog;
+    case Hold::non_finite: return link::HoldCause::non_finite;
+    case Hold::not_ready: return link::HoldCause::not_ready;
+    case Hold::hardware_failure: return link::HoldCause::hardware_failure;
+  }
+  return link::HoldCause::hardware_failure;
+}
+
+std::uint16_t link_limited(std::uint8_t limited) {
+  return static_cast<std::uint16_t>(((limited & z_limited) != 0 ? link::z_clamped : 0) |
+                                    ((limited & pitch_limited) != 0 ? link::pitch_clamped : 0));
+}
+
 link::LinkCounters operator+(link::LinkCounters a, const link::LinkCounters& b) {
   a.accepted += b.accepted;
   a.bad_crc += b.bad_crc;
@@ -124,6 +141,8 @@ link::Telemetry downlink_telemetry(const Telemetry& telemetry, std::uint64_t ove
   t.major_cycle = telemetry.major_cycle;
   t.overruns = static_cast<std::uint16_t>(std::min<std::uint64_t>(overruns, 65535));
   t.uplink = uplink;
+  t.limited = link_limited(telemetry.limited);
+  t.hold = link_hold(telemetry.hold);
   return t;
 }
 
