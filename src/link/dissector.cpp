@@ -227,16 +227,7 @@ void Dissector::feed_pdu(std::span<const std::uint8_t> pdu, std::vector<Frame>& 
 
 LinkCounters Dissector::link_counters() const {
   LinkCounters sum;
-  for (const Receiver* r : {&serial_, &uplink_, &downlink_}) {
-    const LinkCounters& c = r->counters();
-    sum.accepted += c.accepted;
-    sum.bad_crc += c.bad_crc;
-    sum.framing += c.framing;
-    sum.oversize += c.oversize;
-    sum.seq_gap += c.seq_gap;
-    sum.duplicate += c.duplicate;
-    sum.reject += c.reject;
-  }
+  for (const Receiver* r : {&serial_, &uplink_, &downlink_}) sum += r->counters();
   return sum;
 }
 

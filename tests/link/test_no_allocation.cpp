@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "count_new.hpp"
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -15,20 +17,7 @@
 #include "flatfloor/link/receiver.hpp"
 #include "flatfloor/link/serial_framing.hpp"
 
-namespace {
-std::atomic<long> allocations{0};
-}  // namespace
-
-// GCC pairs gtest's inlined `new` with free() below and warns, though both sides are replaced.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t size) {
-  ++allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using flatfloor::tests::allocations;
 
 namespace flatfloor::link {
 namespace {

@@ -2,6 +2,8 @@
 // operator new (replaced for the whole test binary) around a run of cycles.
 #include <gtest/gtest.h>
 
+#include "count_new.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <limits>
@@ -11,20 +13,7 @@
 #include "flatfloor/onboard/executive.hpp"
 #include "simple_vehicle.hpp"
 
-namespace {
-std::atomic<long> allocations{0};
-}  // namespace
-
-// GCC pairs gtest's inlined `new` with free() below and warns, though both sides are replaced.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t size) {
-  ++allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using flatfloor::tests::allocations;
 
 namespace flatfloor::onboard {
 namespace {

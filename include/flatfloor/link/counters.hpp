@@ -18,6 +18,19 @@ struct LinkCounters {
                                 // wrong for its type, a field out of its range, wrong direction
 
   bool operator==(const LinkCounters&) const = default;
+
+  // Sums the counts of several receivers (a dissector's, a transport's).
+  LinkCounters& operator+=(const LinkCounters& b) {
+    accepted += b.accepted;
+    bad_crc += b.bad_crc;
+    framing += b.framing;
+    oversize += b.oversize;
+    seq_gap += b.seq_gap;
+    duplicate += b.duplicate;
+    reject += b.reject;
+    return *this;
+  }
+  friend LinkCounters operator+(LinkCounters a, const LinkCounters& b) { return a += b; }
 };
 
 }  // namespace flatfloor::link

@@ -74,17 +74,6 @@ std::uint16_t link_limited(std::uint8_t limited) {
                                     ((limited & pitch_limited) != 0 ? link::pitch_clamped : 0));
 }
 
-link::LinkCounters operator+(link::LinkCounters a, const link::LinkCounters& b) {
-  a.accepted += b.accepted;
-  a.bad_crc += b.bad_crc;
-  a.framing += b.framing;
-  a.oversize += b.oversize;
-  a.seq_gap += b.seq_gap;
-  a.duplicate += b.duplicate;
-  a.reject += b.reject;
-  return a;
-}
-
 }  // namespace
 
 int exit_status(RunResult result) {
