@@ -37,6 +37,9 @@ else()
 endif()
 
 add_subdirectory(src)
+if(NOT FLATFLOOR_ONBOARD_ONLY)
+  add_subdirectory(calib)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

@@ -3,6 +3,8 @@ target_include_directories(flatfloor_types INTERFACE ${PROJECT_SOURCE_DIR}/inclu
 target_link_libraries(flatfloor_types INTERFACE Eigen3::Eigen)
 
 add_subdirectory(config)
+add_subdirectory(log)
+add_subdirectory(sim)
 if(NOT FLATFLOOR_ONBOARD_ONLY)
   add_subdirectory(mainframe)
   add_subdirectory(plant)

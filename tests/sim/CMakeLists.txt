@@ -1,0 +1,5 @@
+add_subdirectory(lockstep)
+if(NOT FLATFLOOR_ONBOARD_ONLY)
+  add_subdirectory(udp_bus)
+  add_subdirectory(scenarios)
+endif()
