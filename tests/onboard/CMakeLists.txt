@@ -19,3 +19,8 @@ endif()
 flatfloor_test(test_onboard_runner SOURCES test_onboard_runner.cpp
                DEPS flatfloor_onboard_runner GTest::gmock LABELS unit)
 target_link_libraries(test_onboard_runner PRIVATE util)
+# flatfloor-onboard --lockstep's two halves: the link that waits for its peer's bytes, and the
+# thread that turns the plant's ticks into the executive's clock.
+flatfloor_test(test_onboard_lockstep SOURCES test_onboard_lockstep.cpp
+               DEPS flatfloor_onboard_runner LABELS unit)
+target_link_libraries(test_onboard_lockstep PRIVATE util)

@@ -49,8 +49,16 @@ class SerialTransport final : public LinkTransport {
   void flush(FrameSink&, std::chrono::milliseconds) override {}
   link::LinkCounters framing() const override { return framing_; }
 
+  // Running totals of the bytes read from and written to the line (lockstep counts them).
+  std::uint64_t bytes_read() const { return bytes_read_; }
+  std::uint64_t bytes_written() const { return bytes_written_; }
+  // Waits at most timeout_ms for input; true when there is some (or the line went down).
+  bool wait_readable(int timeout_ms) const { return port_.wait_readable(timeout_ms); }
+
  private:
   link::SerialPort port_;
+  std::uint64_t bytes_read_ = 0;
+  std::uint64_t bytes_written_ = 0;
   std::chrono::milliseconds reconnect_interval_;
   std::chrono::steady_clock::time_point next_reopen_{};
   link::SerialDeframer deframer_;

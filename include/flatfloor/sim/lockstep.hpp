@@ -26,7 +26,7 @@ using Counts = std::map<std::string, std::uint64_t>;
 struct Tick {
   bool end = false;                 // "end": no more ticks
   std::uint64_t cycle = 0;          // 1, 2, ...
-  std::chrono::nanoseconds time{0};  // simulation time of this major cycle
+  std::chrono::nanoseconds time{0};  // simulation time of this major cycle: cycle x period
   Counts counts;                    // every peer's totals, as of this tick
 };
 

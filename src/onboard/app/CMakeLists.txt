@@ -6,12 +6,19 @@ flatfloor_library(flatfloor_onboard_runner
   SOURCES
     link_transport.cpp
     lockstep_clock.cpp
+    lockstep_driver.cpp
     realtime.cpp
     runner.cpp
-  DEPS flatfloor_onboard flatfloor_link flatfloor_can)
+  DEPS flatfloor_onboard flatfloor_link flatfloor_can flatfloor_lockstep)
 target_link_libraries(flatfloor_onboard_runner PRIVATE fmt::fmt-header-only)
 
 flatfloor_executable(flatfloor-onboard SOURCES main.cpp device_factory.cpp
   DEPS flatfloor_onboard_runner flatfloor_drivers CLI11::CLI11)
+# The host build can run the devices on the simulation's userspace bus (udp:GROUP:PORT); the
+# vehicle's build (FLATFLOOR_ONBOARD_ONLY) has no such library, so SocketCAN is all it knows.
+if(TARGET flatfloor_can_udp)
+  target_link_libraries(flatfloor-onboard PRIVATE flatfloor_can_udp)
+  target_compile_definitions(flatfloor-onboard PRIVATE FLATFLOOR_SIM_BUS)
+endif()
 flatfloor_executable(flatfloor-onboard-latency SOURCES latency_main.cpp
   DEPS flatfloor_onboard_runner CLI11::CLI11)

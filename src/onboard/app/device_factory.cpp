@@ -5,26 +5,52 @@
 
 #include "flatfloor/can/socketcan.hpp"
 #include "flatfloor/drivers/device_network.hpp"
-#include "flatfloor/onboard/periodic_loop.hpp"
+#ifdef FLATFLOOR_SIM_BUS
+#include "flatfloor/can/open_bus.hpp"
+#endif
 
 namespace flatfloor::onboard {
 namespace {
 
+std::unique_ptr<can::Bus> open_device_bus(const std::string& interface) {
+#ifdef FLATFLOOR_SIM_BUS
+  return can::open_bus(interface);
+#else
+  // The vehicle's build knows SocketCAN only: the simulation's bus is not on its path.
+  return std::make_unique<can::SocketCanBus>(interface);
+#endif
+}
+
 class CanDeviceSet final : public DeviceSet {
  public:
-  CanDeviceSet(const std::string& interface, const VehicleConfig& vehicle)
-      : bus_(interface),
-        network_(bus_, network_config(vehicle), [this] { return clock_.now(); }),
-        // The nodes answer SYNC within a few CAN frame times; a tenth of the major cycle leaves
-        // the rest of it to the down counters, which count from the load.
+  CanDeviceSet(const std::string& interface, const VehicleConfig& vehicle, CycleClock& clock,
+               const CollectBudget& budget)
+      : bus_(open_device_bus(interface)),
+        network_(*bus_, network_config(vehicle), [&clock] { return clock.now(); }),
+        budget_(budget),
         collect_budget_(std::chrono::duration_cast<std::chrono::milliseconds>(
             std::chrono::duration<double>(vehicle.major_cycle / 10.0))) {}
 
   Devices& devices() override { return network_.devices(); }
+  std::uint64_t frames_sent() const override { return bus_->counters().sent; }
+
   // A reading still missing at the budget's end is the executive's not ready (FLAG 1).
   void begin_cycle() override {
     network_.sync();
-    network_.collect(collect_budget_);
+    if (!budget_.on_wall_clock) {
+      network_.collect(collect_budget_);
+      return;
+    }
+    const auto give_up = std::chrono::steady_clock::now() + budget_.wall;
+    for (;;) {
+      network_.poll();
+      if (network_.cycle_complete()) return;
+      if (std::chrono::steady_clock::now() >= give_up) {
+        network_.collect(std::chrono::milliseconds(0));  // counts the incomplete cycle
+        return;
+      }
+      bus_->wait_readable(std::chrono::milliseconds(10));
+    }
   }
 
  private:
@@ -41,17 +67,18 @@ class CanDeviceSet final : public DeviceSet {
     return c;
   }
 
-  MonotonicClock clock_;
-  can::SocketCanBus bus_;
+  std::unique_ptr<can::Bus> bus_;
   drivers::DeviceNetwork network_;
+  CollectBudget budget_;
   std::chrono::milliseconds collect_budget_;
 };
 
 }  // namespace
 
 std::unique_ptr<DeviceSet> make_devices(const std::string& kind, const std::string& interface,
-                                        const VehicleConfig& vehicle) {
-  if (kind == "can") return std::make_unique<CanDeviceSet>(interface, vehicle);
+                                        const VehicleConfig& vehicle, CycleClock& clock,
+                                        const CollectBudget& budget) {
+  if (kind == "can") return std::make_unique<CanDeviceSet>(interface, vehicle, clock, budget);
   throw std::runtime_error("--devices " + kind + ": unknown device set (expected can)");
 }
 

@@ -2,10 +2,12 @@
 // The device set flatfloor-onboard drives, chosen on the command line (--devices). There are no
 // fakes on this path: the in-process fakes belong to the tests.
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
 #include "flatfloor/onboard/devices.hpp"
+#include "flatfloor/onboard/periodic_loop.hpp"
 #include "flatfloor/onboard/runner.hpp"
 #include "flatfloor/onboard/vehicle_config.hpp"
 
@@ -15,12 +17,27 @@ class DeviceSet : public CycleStart {
  public:
   virtual ~DeviceSet() = default;
   virtual Devices& devices() = 0;
+  // Frames the drivers have sent on their bus (lockstep reports the total).
+  virtual std::uint64_t frames_sent() const = 0;
 };
 
-// "can": the CAN drivers (src/drivers, docs/can.md) on `interface`, the nodes present as the
-// vehicle data says (motors with DOF > 3, the sampler with the inertial rate source). Throws
-// std::runtime_error (std::system_error for the socket) saying why a set cannot be made.
+// How long a major cycle waits for the nodes' answers after SYNC.
+struct CollectBudget {
+  // On the cycle's clock: a tenth of the major cycle on the vehicle, which leaves the rest of it
+  // to the down counters (they count from the load).
+  bool on_wall_clock = false;
+  // Lockstep: the cycle's clock stands still while the plant answers, so the wait is bounded on
+  // the wall clock instead, generously: a live node always answers, a dead one never does.
+  std::chrono::milliseconds wall{1000};
+};
+
+// "can": the CAN drivers (src/drivers, docs/can.md) on `interface` (a SocketCAN interface; in the
+// host build also udp:GROUP:PORT, the simulation's userspace bus), the nodes present as the
+// vehicle data says (motors with DOF > 3, the sampler with the inertial rate source), their
+// heartbeats timed on `clock`. Throws std::runtime_error (std::system_error for the socket)
+// saying why a set cannot be made.
 std::unique_ptr<DeviceSet> make_devices(const std::string& kind, const std::string& interface,
-                                        const VehicleConfig& vehicle);
+                                        const VehicleConfig& vehicle, CycleClock& clock,
+                                        const CollectBudget& budget);
 
 }  // namespace flatfloor::onboard

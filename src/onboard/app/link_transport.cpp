@@ -27,7 +27,9 @@ bool SerialTransport::send(const link::Frame& frame) {
   const std::size_t n = link::encode_serial(frame, bytes);
   // No waiting for a full device inside the cycle: a frame that does not fit is cut, and the
   // receiver drops it at the next delimiter.
-  return port_.write(std::span<const std::uint8_t>(bytes.data(), n), 0);
+  if (!port_.write(std::span<const std::uint8_t>(bytes.data(), n), 0)) return false;
+  bytes_written_ += n;
+  return true;
 }
 
 void SerialTransport::poll(FrameSink& sink) {
@@ -39,6 +41,7 @@ void SerialTransport::poll(FrameSink& sink) {
   }
   std::array<std::uint8_t, 512> buffer{};
   while (const std::size_t n = port_.read(buffer)) {
+    bytes_read_ += n;
     deframer_.feed(std::span<const std::uint8_t>(buffer.data(), n), framing_, Forward{sink});
   }
 }

@@ -10,6 +10,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <exception>
+#include <future>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -17,6 +19,7 @@
 #include "device_factory.hpp"
 #include "flatfloor/can/socketcan.hpp"
 #include "flatfloor/onboard/lockstep_clock.hpp"
+#include "flatfloor/onboard/lockstep_driver.hpp"
 #include "flatfloor/onboard/realtime.hpp"
 #include "flatfloor/onboard/runner.hpp"
 
@@ -24,6 +27,7 @@ namespace {
 
 using namespace flatfloor::onboard;
 namespace link = flatfloor::link;
+namespace sim = flatfloor::sim;
 
 std::atomic<bool> terminate_requested{false};
 
@@ -39,23 +43,52 @@ struct Options {
   std::string devices_interface = "can0";
   std::optional<double> period;
   RealtimeOptions realtime;
-  bool lockstep = false;
+  std::string lockstep;        // NAME:IN_FD:OUT_FD
+  std::string lockstep_input;  // the peer total that feeds the link
 };
 
-// Lockstep: each line on stdin is one major cycle of the simulation's clock; "cycle K" on stdout
-// says the executive has finished it. End of input ends the run as SIGTERM does.
-void drive_from_stdin(LockstepClock& clock, std::chrono::nanoseconds period) {
-  std::string line;
-  std::chrono::nanoseconds t{0};
-  long cycle = 0;
-  while (std::getline(std::cin, line)) {
-    t += period;
-    clock.advance_to(t);
-    if (!clock.wait_until_idle(std::chrono::seconds(10))) break;
-    std::cout << "cycle " << ++cycle << std::endl;
+// Lockstep: the executive runs on its own thread against the plant's clock while this one
+// answers the plant's ticks (docs/simulation.md).
+RunResult run_in_lockstep(const Options& o, const RunContext& context, SerialTransport& serial,
+                          LockstepClock& clock, const DeviceSet& devices) {
+  sim::Follower follower(sim::parse_endpoint(o.lockstep, "--lockstep"));
+  LockstepSerial link(serial, std::chrono::seconds(10));
+  const RunContext in_lockstep{context.vehicle, context.link,  link,        context.devices,
+                               context.clock,   context.terminate, context.log, context.cycle_start};
+  std::promise<void> started;
+  std::atomic<bool> finished{false};
+  RunResult result = RunResult::terminated;
+  std::exception_ptr failure;
+  std::thread executive([&] {
+    started.get_future().wait();
+    try {
+      result = run_onboard(in_lockstep);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    finished = true;
+  });
+  bool began = false;
+  const auto begin = [&] {
+    began = true;
+    started.set_value();
+  };
+  try {
+    drive_lockstep(follower,
+                   LockstepPorts{link, o.lockstep_input, [&] { return serial.bytes_written(); },
+                                 [&] { return devices.frames_sent(); }},
+                   clock, terminate_requested, finished, begin);
+  } catch (...) {
+    // The plant is gone: the executive makes everything safe and stops.
+    terminate_requested = true;
+    clock.release();
+    if (!began) begin();
+    executive.join();
+    throw;
   }
-  terminate_requested = true;
-  clock.release();
+  executive.join();
+  if (failure) std::rethrow_exception(failure);
+  return result;
 }
 
 int run(const Options& o) {
@@ -82,36 +115,41 @@ int run(const Options& o) {
     return 2;
   }
 
-  const auto devices = make_devices(o.devices, o.devices_interface, vehicle);
+  const bool lockstep = !o.lockstep.empty();
+  if (lockstep && (o.transport != "serial" || o.lockstep_input.empty())) {
+    std::cerr << "flatfloor-onboard: --lockstep needs --transport serial and --lockstep-input KEY\n";
+    return 2;
+  }
+  MonotonicClock monotonic;
+  LockstepClock lockstep_clock;
+  CycleClock& clock = lockstep ? static_cast<CycleClock&>(lockstep_clock) : monotonic;
+  const auto devices =
+      make_devices(o.devices, o.devices_interface, vehicle, clock, CollectBudget{lockstep});
   if (auto refused = apply_realtime(o.realtime)) {
     std::cerr << "flatfloor-onboard: " << *refused << '\n';
     return 2;
   }
 
   std::unique_ptr<flatfloor::can::SocketCanBus> bus;
-  std::unique_ptr<LinkTransport> transport;
+  std::unique_ptr<SerialTransport> serial;
+  std::unique_ptr<LinkTransport> can_link;
+  LinkTransport* transport = nullptr;
   if (o.transport == "serial") {
-    transport = std::make_unique<SerialTransport>(link_config.serial, link_config.reconnect_interval);
+    serial = std::make_unique<SerialTransport>(link_config.serial, link_config.reconnect_interval);
+    transport = serial.get();
   } else {
     bus = std::make_unique<flatfloor::can::SocketCanBus>(link_config.can.interface);
-    transport = std::make_unique<CanTransport>(*bus, link_config.isotp(link::Role::tom_b));
+    can_link = std::make_unique<CanTransport>(*bus, link_config.isotp(link::Role::tom_b));
+    transport = can_link.get();
   }
 
   std::signal(SIGTERM, on_terminate);
   std::signal(SIGINT, on_terminate);
-  MonotonicClock monotonic;
-  CycleClock* clock = &monotonic;
-  if (o.lockstep) {
-    // Never freed: the stdin thread may still hold it while the process exits.
-    auto* lockstep = new LockstepClock;
-    const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(
-        std::chrono::duration<double>(vehicle.major_cycle));
-    std::thread(drive_from_stdin, std::ref(*lockstep), period).detach();
-    clock = lockstep;
-  }
-  const RunResult result =
-      run_onboard(RunContext{vehicle, link_config, *transport, devices->devices(), *clock,
-                             &terminate_requested, std::cerr, devices.get()});
+  const RunContext context{vehicle, link_config, *transport, devices->devices(), clock,
+                           &terminate_requested, std::cerr, devices.get()};
+  const RunResult result = lockstep
+                               ? run_in_lockstep(o, context, *serial, lockstep_clock, *devices)
+                               : run_onboard(context);
   return exit_status(result);
 }
 
@@ -133,15 +171,18 @@ int main(int argc, char** argv) {
                                              "can.interface)");
   app.add_option("--devices", o.devices, "the device set: can (the CAN drivers)")
       ->check(CLI::IsMember({"can"}));
-  app.add_option("--devices-interface", o.devices_interface, "CAN interface of the devices");
+  app.add_option("--devices-interface", o.devices_interface, "CAN interface of the devices (the "
+                                                            "host build: also udp:GROUP:PORT)");
   app.add_option("--period", o.period, "major cycle, s, whole ms (overrides the vehicle's MAJOR "
                                        "and the link's major_cycle)");
   app.add_option("--priority", o.realtime.fifo_priority, "run under SCHED_FIFO at this priority "
                                                          "(1..99)");
   app.add_flag("--mlockall", o.realtime.lock_memory, "lock every page in memory (mlockall)");
   app.add_option("--cpu", o.realtime.cpu, "pin the process to this CPU");
-  app.add_flag("--lockstep", o.lockstep, "the simulation's clock: one major cycle per line on "
-                                         "stdin, 'cycle K' on stdout when done");
+  app.add_option("--lockstep", o.lockstep, "NAME:IN_FD:OUT_FD: the plant's clock through these "
+                                           "pipes (docs/simulation.md)");
+  app.add_option("--lockstep-input", o.lockstep_input, "with --lockstep: the peer total that "
+                                                       "feeds the link, e.g. mainframe.link_tx");
   CLI11_PARSE(app, argc, argv);
   try {
     return run(o);
