@@ -51,6 +51,10 @@ double scaled(double value, std::size_t index, bool position, const Scale& scale
   return std::round(v * factor(index, scale));
 }
 
+// ACE firing times travel in ms (the down counters resolve 0.1 ms, a firing lasts seconds).
+constexpr double ace_words_per_second = 1000.0;
+constexpr std::size_t ace_words = 3;  // yaw, x, y
+
 bool fits(double word) { return std::isfinite(word) && word >= -32768.0 && word <= 32767.0; }
 
 std::uint16_t as_word(std::int32_t value) { return static_cast<std::uint16_t>(value); }
@@ -61,8 +65,37 @@ void set_payload(Frame& out, MessageType type, std::span<const std::uint16_t> wo
   out = make_frame(type, seq, words);
 }
 
+// An ACE firing: words 1-3 the firing times in ms, words 4-6 zero, word 7 = 2.
+std::optional<FieldError> encode_ace(const Command& command, const MessageFormat& format,
+                                     Frame& out) {
+  const auto pose = pose_of(command);
+  std::array<std::uint16_t, 7> words{};
+  for (std::size_t k = 0; k < pose_words; ++k) {
+    const double word = std::round(pose[k] * ace_words_per_second);
+    if (k >= ace_words && pose[k] != 0.0)
+      return FieldError{fmt::format("ACE command word {} ({}) = {}: expected 0 (an ACE firing "
+                                    "has yaw, x and y firing times only)",
+                                    k + 1, pose_names[k], pose[k])};
+    if (!fits(word))
+      return FieldError{fmt::format("ACE command word {} ({} firing time) = {} s does not fit a "
+                                    "16-bit word of ms: expected -32.768..32.767 s",
+                                    k + 1, pose_names[k], pose[k])};
+    words[k] = as_word(static_cast<std::int32_t>(word));
+  }
+  words[6] = static_cast<std::uint16_t>(CommandMode::ace);
+  if (format.profile == Profile::report && as_signed(words[1]) <= report_sentinel &&
+      as_signed(words[2]) <= report_sentinel) {
+    return FieldError{fmt::format(
+        "ACE command x = {} s, y = {} s: words 2 and 3 both <= {} would be read as the report "
+        "profile's stop sentinel", command.x, command.y, report_sentinel)};
+  }
+  set_payload(out, MessageType::command, words);
+  return std::nullopt;
+}
+
 std::optional<FieldError> encode_command(const Command& command, const MessageFormat& format,
                                          Frame& out) {
+  if (command.mode == CommandMode::ace) return encode_ace(command, format, out);
   const bool position = command.mode == CommandMode::position;
   const auto pose = pose_of(command);
   std::array<std::uint16_t, 7> words{};
@@ -157,6 +190,17 @@ std::optional<Message> decode_command(std::span<const std::uint16_t> w,
       as_signed(w[2]) <= report_sentinel) {
     return Stop{};
   }
+  if (w[6] == static_cast<std::uint16_t>(CommandMode::ace)) {
+    std::array<double, pose_words> pose{};
+    for (std::size_t k = 0; k < pose_words; ++k) {
+      if (k >= ace_words && w[k] != 0) return std::nullopt;
+      pose[k] = as_signed(w[k]) / ace_words_per_second;
+    }
+    Command command;
+    set_pose(command, pose);
+    command.mode = CommandMode::ace;
+    return command;
+  }
   if (w[6] > 1) return std::nullopt;
   Command command;
   set_pose(command, decode_pose(w, format.scale));
@@ -200,7 +244,12 @@ std::optional<Message> decode_hello(std::span<const std::uint16_t> w) {
 }
 
 std::string_view to_string(CommandMode mode) {
-  return mode == CommandMode::position ? "position" : "rate";
+  switch (mode) {
+    case CommandMode::position: return "position";
+    case CommandMode::rate: return "rate";
+    case CommandMode::ace: return "ace";
+  }
+  return "?";
 }
 std::string_view to_string(Profile profile) {
   return profile == Profile::report ? "report" : "flatfloor";

@@ -75,7 +75,8 @@ bool Executive::accept(const Command* command) {
   command_ = *command;
   have_command_ = true;
   missed_commands_ = 0;
-  const bool known = command->mode == CommandMode::position || command->mode == CommandMode::rate;
+  const bool known = command->mode == CommandMode::position ||
+                     command->mode == CommandMode::rate || command->mode == CommandMode::ace;
   if (!known) ++totals_.unknown_modes;
   return true;
 }
@@ -109,6 +110,8 @@ Telemetry Executive::major_cycle(const Command* command, Devices& devices) {
 
 // PMAJOR after UPDATE: thrusters first, then motors (ch. 4.3).
 Hold Executive::control(Devices& devices, Telemetry& telemetry) {
+  if (command_.mode == CommandMode::ace) return ace_firing(devices, telemetry);
+  ace_has_loaded_ = false;  // the same firing after a controlled stretch is a new one
   const auto command = fix_command(command_, state_, config_);
   telemetry.limited = command.limited;
   if (thrusters_needed(state_, command, config_)) {
@@ -130,6 +133,32 @@ Hold Executive::control(Devices& devices, Telemetry& telemetry) {
       return Hold::hardware_failure;
     }
     telemetry.dac = *counts;
+  }
+  return Hold::none;
+}
+
+// ACE: no control law; a new firing is loaded once, then the counters run on while the same
+// command repeats, and the motors stand still. An ACE command the executive cannot fire (two axes
+// at once, or longer than a down counter) is counted as an unknown mode and holds.
+Hold Executive::ace_firing(Devices& devices, Telemetry& telemetry) {
+  if (config_.dof > 3) {
+    if (devices.dacs.set(DacCounts{}) == DeviceStatus::failure) {
+      aborted_ = true;
+      return Hold::hardware_failure;
+    }
+  }
+  if (ace_has_loaded_ && command_ == ace_loaded_) return Hold::none;
+  const auto jets = ace_jet_buffer(command_, config_);
+  if (!jets) {
+    ++totals_.unknown_modes;
+    return Hold::no_command;
+  }
+  ace_loaded_ = command_;
+  ace_has_loaded_ = true;
+  telemetry.thrusters_fired = loaded_channels(*jets);
+  if (telemetry.thrusters_fired > 0 && devices.counters.load(*jets) == DeviceStatus::failure) {
+    aborted_ = true;
+    return Hold::hardware_failure;
   }
   return Hold::none;
 }

@@ -222,4 +222,29 @@ FiringTables firing_tables(const BodyImpulses& impulses, const VehicleConfig& c)
   return tables;
 }
 
+std::optional<JetBuffer> ace_jet_buffer(const Command& firing, const VehicleConfig& c) {
+  const int fired = (firing.yaw != 0.0) + (firing.x != 0.0) + (firing.y != 0.0);
+  if (fired > 1 || !std::isfinite(firing.yaw) || !std::isfinite(firing.x) || !std::isfinite(firing.y))
+    return std::nullopt;
+  FiringTables tables{empty_firing_table(c.frtblx, c.nthrx), empty_firing_table(c.frtbly, c.nthry)};
+  // Side k of a pair fires all its thrusters for |t_k| s, forward or reverse by the sign.
+  const auto fire = [&](FiringTable& table, int nt, double counts_per_cycle, double t1, double t2) {
+    for (int k = 0; k < 2; ++k) {
+      const double t = k == 0 ? t1 : t2;
+      const double counts = std::round(std::abs(t) * counts_per_cycle / c.major_cycle);
+      if (counts > 32767.0) return false;
+      const int base = k * nt + (t < 0.0 ? 2 * nt : 0);
+      for (int j = 0; j < nt; ++j)
+        table.entries[static_cast<std::size_t>(base + j)].count = static_cast<std::uint16_t>(counts);
+    }
+    return true;
+  };
+  bool fits = true;
+  if (firing.x != 0.0) fits = fire(tables.x, c.nthrx, c.sclx, firing.x, firing.x);
+  if (firing.y != 0.0) fits = fire(tables.y, c.nthry, c.scly, firing.y, firing.y);
+  if (firing.yaw != 0.0) fits = fire(tables.x, c.nthrx, c.sclx, firing.yaw, -firing.yaw);
+  if (!fits) return std::nullopt;
+  return jet_buffer(tables.x, tables.y);
+}
+
 }  // namespace flatfloor::onboard

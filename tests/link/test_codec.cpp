@@ -239,8 +239,45 @@ TEST(Command, RoundTripsWithinHalfAWord) {
   EXPECT_EQ(d.mode, CommandMode::position);
 }
 
-TEST(Command, ModeWordOtherThanZeroOrOneIsRejected) {
-  EXPECT_FALSE(decode_message(frame_of(MessageType::command, 0, {0, 0, 0, 0, 0, 0, 2}),
+TEST(Command, ModeWordAboveTwoIsRejected) {
+  EXPECT_FALSE(decode_message(frame_of(MessageType::command, 0, {0, 0, 0, 0, 0, 0, 3}),
+                              flatfloor_format));
+}
+
+TEST(AceCommand, FiringTimesTravelInMillisecondsWithWordSevenTwo) {
+  const Command fire{-1.5, 2.0, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  const Frame f = encoded(fire);
+  EXPECT_EQ(f, frame_of(MessageType::command, 0, {-1500, 2000, 0, 0, 0, 0, 2}));
+  const auto m = decode_message(f, flatfloor_format);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(std::get<Command>(*m), fire);
+  // The report profile's stop sentinel (words 2 and 3 <= -99) wins whatever word 7 says, so
+  // the encoder refuses an ACE firing that would look like it.
+  EXPECT_TRUE(std::holds_alternative<Stop>(
+      *decode_message(frame_of(MessageType::command, 0, {0, -99, -99, 0, 0, 0, 2}), report_format)));
+  Frame g;
+  const auto error =
+      encode_message(Command{0.0, -0.1, -0.1, 0.0, 0.0, 0.0, CommandMode::ace}, report_format, g);
+  ASSERT_TRUE(error);
+  EXPECT_NE(error->message.find("stop sentinel"), std::string::npos) << error->message;
+}
+
+TEST(AceCommand, RefusesZPitchRollAndTimesBeyondTheWord) {
+  Frame f = frame_of(MessageType::stop, 9, {});
+  Command c{0.0, 0.0, 0.0, 0.1, 0.0, 0.0, CommandMode::ace};
+  auto error = encode_message(c, flatfloor_format, f);
+  ASSERT_TRUE(error);
+  EXPECT_NE(error->message.find("ACE command word 4 (z) = 0.1: expected 0"), std::string::npos)
+      << error->message;
+  c = Command{0.0, 32.768, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  error = encode_message(c, flatfloor_format, f);
+  ASSERT_TRUE(error);
+  EXPECT_NE(error->message.find("-32.768..32.767 s"), std::string::npos) << error->message;
+  c.x = std::nan("");
+  EXPECT_TRUE(encode_message(c, flatfloor_format, f));
+  EXPECT_EQ(f, frame_of(MessageType::stop, 9, {})) << "output untouched on error";
+  // A decoder meeting words 4-6 set in an ACE command rejects it.
+  EXPECT_FALSE(decode_message(frame_of(MessageType::command, 0, {0, 100, 0, 0, 0, 1, 2}),
                               flatfloor_format));
 }
 

@@ -218,5 +218,65 @@ TEST(ClosedLoop, TheReportsLawSwingsAboutTheTarget) {
   EXPECT_LT(std::abs(worst_yaw), yaw_band);  // yaw does settle (line 1134's pointing)
 }
 
+// ACE firings on the plant (ch. 4.4): each moves the base the way the command says, and a firing
+// the mainframe repeats every cycle fires once.
+class AceRun {
+ public:
+  AceRun() : plant_(plant::tom_b()), devices_(plant_, vehicle(ControlLaw::profile)),
+             executive_(vehicle(ControlLaw::profile)) {}
+  void run(const Command& command, int cycles) {
+    for (int k = 0; k < cycles; ++k) {
+      const auto telemetry = executive_.major_cycle(&command, devices_.devices());
+      ASSERT_EQ(telemetry.hold, Hold::none);
+      loads_ += telemetry.thrusters_fired > 0;
+      devices_.run_major_cycle();
+    }
+  }
+  const plant::BodyState& state() const { return plant_.state(); }
+  int loads() const { return loads_; }
+
+ private:
+  plant::Dynamics plant_;
+  plant::InProcessDevices devices_;
+  Executive executive_;
+  int loads_ = 0;
+};
+
+Command ace_firing(double yaw, double x, double y) {
+  return Command{yaw, x, y, 0.0, 0.0, 0.0, CommandMode::ace};
+}
+
+TEST(AceFirings, ATranslationAlongXMovesTheBaseForwardWithoutTurning) {
+  AceRun run;
+  run.run(ace_firing(0.0, 1.0, 0.0), 30);  // the same command for 3 s: one firing of 1 s
+  EXPECT_EQ(run.loads(), 1);
+  // 6 thrusters of the default plant for 1 s: v = 6 F t / m, no friction in tom_b().
+  const auto body = plant::tom_b();
+  const double v = 6.0 * body.thrust * 1.0 / body.mass;
+  EXPECT_NEAR(run.state().velocity.x(), v, 1e-6);
+  EXPECT_NEAR(run.state().velocity.y(), 0.0, 1e-9);
+  EXPECT_NEAR(run.state().yaw_rate, 0.0, 1e-9);
+}
+
+TEST(AceFirings, ARotationTurnsCounterClockwiseAndAFiringAfterACoastFiresAgain) {
+  AceRun run;
+  run.run(ace_firing(0.5, 0.0, 0.0), 10);
+  const double after_one = run.state().yaw_rate;
+  EXPECT_GT(after_one, 0.0);
+  EXPECT_NEAR(run.state().velocity.norm(), 0.0, 1e-9);
+  run.run(ace_firing(0.0, 0.0, 0.0), 5);  // coast
+  run.run(ace_firing(0.5, 0.0, 0.0), 10);
+  EXPECT_EQ(run.loads(), 2);
+  EXPECT_NEAR(run.state().yaw_rate, 2.0 * after_one, 1e-9);
+}
+
+TEST(AceFirings, AlongYTheBaseMovesLeft) {
+  AceRun run;
+  run.run(ace_firing(0.0, 0.0, 0.3), 10);
+  EXPECT_GT(run.state().velocity.y(), 0.0);
+  EXPECT_NEAR(run.state().velocity.x(), 0.0, 1e-9);
+  EXPECT_NEAR(run.state().yaw_rate, 0.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace flatfloor::onboard

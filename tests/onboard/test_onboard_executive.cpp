@@ -180,6 +180,27 @@ TEST_F(ExecutiveCycle, AnUnknownModeIsPositionControlAndCounted) {
   EXPECT_EQ(cycle(nullptr).unknown_modes, 1u);  // counted once per command, not per cycle
 }
 
+TEST_F(ExecutiveCycle, AnAceFiringLoadsOnceWhileItRepeatsAndStopsTheMotors) {
+  const Command fire{0.0, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  auto t = cycle(fire);
+  EXPECT_EQ(t.hold, Hold::none);
+  EXPECT_EQ(vehicle_.journal, (Journal{"dacs", "load"}));
+  EXPECT_EQ(vehicle_.dacs.written, (DacCounts{0, 0, 0}));
+  EXPECT_GT(t.thrusters_fired, 0);
+  t = cycle(fire);  // the mainframe sends it again next cycle: the counters run on
+  EXPECT_EQ(t.hold, Hold::none);
+  EXPECT_EQ(vehicle_.journal, (Journal{"dacs"}));
+  EXPECT_EQ(vehicle_.counters.loads, 1);
+}
+
+TEST_F(ExecutiveCycle, AnAceFiringItCannotFireHoldsAndIsCounted) {
+  const Command both{0.5, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  const auto t = cycle(both);
+  EXPECT_EQ(t.hold, Hold::no_command);
+  EXPECT_EQ(t.unknown_modes, 1u);
+  EXPECT_EQ(vehicle_.counters.loads, 0);
+}
+
 TEST_F(ExecutiveCycle, GoHomeTurnsEverythingOff) {
   cycle(position_x(0.15));
   vehicle_.journal.clear();

@@ -375,5 +375,46 @@ TEST(ThrusterImpulses, RateModeIsTheSameUnderEitherLaw) {
   EXPECT_EQ(report.x.f2, profile.x.f2);
 }
 
+// ACE: the default vehicle's tables, channels 1-12 the X pair and 13-24 the Y pair, each in
+// groups of NTHR: side 1 forward, side 2 forward, side 1 reverse, side 2 reverse; SCLX = 1000
+// counts per 0.1 s major cycle, so 1 s of firing is 10,000 counts.
+Command ace(double yaw, double x, double y) { return Command{yaw, x, y, 0.0, 0.0, 0.0, CommandMode::ace}; }
+
+TEST(AceJetBuffer, ATranslationFiresBothSidesOfItsPairTheSameWay) {
+  const VehicleConfig c;
+  const auto forward = ace_jet_buffer(ace(0.0, 2.0, 0.0), c);
+  ASSERT_TRUE(forward);
+  for (int ch = 1; ch <= 40; ++ch)
+    EXPECT_EQ((*forward)[ch - 1], ch <= 6 ? 20000 : 0) << "channel " << ch;
+  const auto left_reverse = ace_jet_buffer(ace(0.0, 0.0, -0.5), c);
+  ASSERT_TRUE(left_reverse);
+  for (int ch = 1; ch <= 40; ++ch)
+    EXPECT_EQ((*left_reverse)[ch - 1], ch >= 19 && ch <= 24 ? 5000 : 0) << "channel " << ch;
+}
+
+TEST(AceJetBuffer, ARotationFiresTheXPairAsACouple) {
+  const VehicleConfig c;
+  const auto turn = ace_jet_buffer(ace(1.25, 0.0, 0.0), c);
+  ASSERT_TRUE(turn);
+  // Side 1 forward (1-3) and side 2 reverse (10-12): CTRLW's positive torque (f1 - f2) L.
+  for (int ch = 1; ch <= 40; ++ch)
+    EXPECT_EQ((*turn)[ch - 1], (ch <= 3 || (ch >= 10 && ch <= 12)) ? 12500 : 0) << "channel " << ch;
+  const auto back = ace_jet_buffer(ace(-1.25, 0.0, 0.0), c);
+  ASSERT_TRUE(back);
+  for (int ch = 1; ch <= 40; ++ch)
+    EXPECT_EQ((*back)[ch - 1], (ch >= 4 && ch <= 9) ? 12500 : 0) << "channel " << ch;
+}
+
+TEST(AceJetBuffer, RefusesTwoAxesNonFiniteAndLongerThanACounter) {
+  const VehicleConfig c;
+  EXPECT_FALSE(ace_jet_buffer(ace(0.5, 0.5, 0.0), c));
+  EXPECT_FALSE(ace_jet_buffer(ace(0.0, std::nan(""), 0.0), c));
+  EXPECT_TRUE(ace_jet_buffer(ace(0.0, 3.2767, 0.0), c));   // 32767 counts
+  EXPECT_FALSE(ace_jet_buffer(ace(0.0, 3.2768, 0.0), c));  // 32768
+  const auto none = ace_jet_buffer(ace(0.0, 0.0, 0.0), c);  // a coast
+  ASSERT_TRUE(none);
+  EXPECT_EQ(*none, JetBuffer{});
+}
+
 }  // namespace
 }  // namespace flatfloor::onboard

@@ -40,7 +40,8 @@ struct Telemetry {
   std::uint8_t limited = 0;        // LimitFlag bits of this cycle's command
   int thrusters_fired = 0;         // channels loaded this cycle
   DacCounts dac{};                 // counts written this cycle
-  std::uint32_t unknown_modes = 0;  // commands with a mode other than 0 or 1, since start
+  std::uint32_t unknown_modes = 0;  // commands it could not execute since start: a mode other
+                                    // than 0, 1, 2, or an ACE firing it cannot fire
   std::uint32_t non_finite = 0;     // cycles held for a NaN or inf, since start
   std::uint32_t not_ready = 0;      // cycles with a device not ready, since start
 };
@@ -65,6 +66,7 @@ class Executive {
   DeviceStatus read_devices(Devices& devices);
   bool accept(const Command* command);
   Hold control(Devices& devices, Telemetry& telemetry);
+  Hold ace_firing(Devices& devices, Telemetry& telemetry);
   Telemetry finish(Telemetry telemetry, Hold hold, Devices& devices);
 
   VehicleConfig config_;
@@ -74,6 +76,9 @@ class Executive {
   int cycles_since_reading_ = 0;
   Command command_;
   bool have_command_ = false;
+  // The ACE firing last loaded: the mainframe repeats a command every cycle, a firing fires once.
+  Command ace_loaded_;
+  bool ace_has_loaded_ = false;
   int missed_commands_ = 0;
   bool aborted_ = false;
   struct Totals {

@@ -6,7 +6,9 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <optional>
 
+#include "flatfloor/command.hpp"
 #include "flatfloor/onboard/devices.hpp"
 #include "flatfloor/onboard/state.hpp"
 #include "flatfloor/onboard/vehicle_config.hpp"
@@ -92,5 +94,12 @@ struct FiringTables {
   FiringTable y;
 };
 FiringTables firing_tables(const BodyImpulses& impulses, const VehicleConfig& c);
+
+// ACE (report ch. 4.4, lines 1095-1111): the jet buffer of one open-loop firing, `firing` an ACE
+// command (yaw, x, y signed firing times in s). A translation fires every thruster of both sides
+// of its pair the same way; a rotation fires the X pair as a couple (side 1 forward, side 2
+// reverse for a positive turn, as CTRLW's torque (f1 - f2) L). nullopt when more than one time is
+// non-zero, a time is not finite, or it is longer than a down counter holds (32767 counts).
+std::optional<JetBuffer> ace_jet_buffer(const Command& firing, const VehicleConfig& c);
 
 }  // namespace flatfloor::onboard
