@@ -24,3 +24,5 @@ target_link_libraries(test_onboard_runner PRIVATE util)
 flatfloor_test(test_onboard_lockstep SOURCES test_onboard_lockstep.cpp
                DEPS flatfloor_onboard_runner LABELS unit)
 target_link_libraries(test_onboard_lockstep PRIVATE util)
+flatfloor_test(test_onboard_device_log SOURCES test_onboard_device_log.cpp
+               DEPS flatfloor_onboard_runner flatfloor_log LABELS unit)

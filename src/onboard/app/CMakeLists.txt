@@ -4,12 +4,13 @@
 # the vehicle's board (tools/aarch64-test.sh).
 flatfloor_library(flatfloor_onboard_runner
   SOURCES
+    device_log.cpp
     link_transport.cpp
     lockstep_clock.cpp
     lockstep_driver.cpp
     realtime.cpp
     runner.cpp
-  DEPS flatfloor_onboard flatfloor_link flatfloor_can flatfloor_lockstep)
+  DEPS flatfloor_onboard flatfloor_link flatfloor_can flatfloor_lockstep flatfloor_log)
 target_link_libraries(flatfloor_onboard_runner PRIVATE fmt::fmt-header-only)
 
 flatfloor_executable(flatfloor-onboard SOURCES main.cpp device_factory.cpp

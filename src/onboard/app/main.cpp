@@ -18,6 +18,7 @@
 
 #include "device_factory.hpp"
 #include "flatfloor/can/socketcan.hpp"
+#include "flatfloor/onboard/device_log.hpp"
 #include "flatfloor/onboard/lockstep_clock.hpp"
 #include "flatfloor/onboard/lockstep_driver.hpp"
 #include "flatfloor/onboard/realtime.hpp"
@@ -43,6 +44,7 @@ struct Options {
   std::string devices_interface = "can0";
   std::optional<double> period;
   RealtimeOptions realtime;
+  std::string log;             // the device log (docs/onboard.md, "The device log")
   std::string lockstep;        // NAME:IN_FD:OUT_FD
   std::string lockstep_input;  // the peer total that feeds the link
 };
@@ -145,8 +147,18 @@ int run(const Options& o) {
 
   std::signal(SIGTERM, on_terminate);
   std::signal(SIGINT, on_terminate);
-  const RunContext context{vehicle, link_config, *transport, devices->devices(), clock,
-                           &terminate_requested, std::cerr, devices.get()};
+  std::unique_ptr<flatfloor::log::Writer> log_writer;
+  std::unique_ptr<DeviceLog> device_log;
+  if (!o.log.empty()) {
+    log_writer = std::make_unique<flatfloor::log::Writer>(o.log, "flatfloor-onboard");
+    device_log = std::make_unique<DeviceLog>(*log_writer, devices->devices(), devices.get(), clock,
+                                             std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                 std::chrono::duration<double>(vehicle.major_cycle)));
+  }
+  Devices& driven = device_log ? device_log->devices() : devices->devices();
+  CycleStart* cycle_start = device_log ? static_cast<CycleStart*>(device_log.get()) : devices.get();
+  const RunContext context{vehicle, link_config, *transport, driven, clock,
+                           &terminate_requested, std::cerr, cycle_start};
   const RunResult result = lockstep
                                ? run_in_lockstep(o, context, *serial, lockstep_clock, *devices)
                                : run_onboard(context);
@@ -179,6 +191,8 @@ int main(int argc, char** argv) {
                                                          "(1..99)");
   app.add_flag("--mlockall", o.realtime.lock_memory, "lock every page in memory (mlockall)");
   app.add_option("--cpu", o.realtime.cpu, "pin the process to this CPU");
+  app.add_option("--log", o.log, "write what the executive read from and wrote to its devices "
+                                 "to this new run log (docs/log.md)");
   app.add_option("--lockstep", o.lockstep, "NAME:IN_FD:OUT_FD: the plant's clock through these "
                                            "pipes (docs/simulation.md)");
   app.add_option("--lockstep-input", o.lockstep_input, "with --lockstep: the peer total that "
