@@ -1,17 +1,27 @@
-// flatfloor-mainframe: the mainframe's batch interface (README, docs/omm-svx.md).
+// flatfloor-mainframe: the mainframe's batch interface and its process on the link (README,
+// docs/omm-svx.md).
 //   simulate [--dat DIR | --config FILE] --hand FILE --csv OUT [--integrator report|exact]
 //            [--orbit-rate W]
 //   svx [--dat DIR | --config FILE] --mode 0|1 --in STATES --out CMDS
+//   run [--dat DIR | --config FILE] (--hand FILE | --commands FILE) --device DEV
+//       [--link-config FILE] [--duration S] [--log FILE] [--integrator report|exact]
+//       [--lockstep NAME:IN_FD:OUT_FD --lockstep-input KEY]
 
+#include "flatfloor/link/config.hpp"
 #include "flatfloor/mainframe/batch.hpp"
+#include "flatfloor/mainframe/command_sequence.hpp"
+#include "flatfloor/mainframe/link_run.hpp"
 #include "flatfloor/mainframe/svx.hpp"
 #include "flatfloor/mainframe/svx_csv.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <atomic>
 #include <charconv>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -40,17 +50,117 @@ struct ConfigSource {
     if (config->count() > 0) return mf::load_config(config_file);
     return {};
   }
+
+  std::string name() const {
+    if (dat->count() > 0) return dat_dir;
+    if (config->count() > 0) return config_file;
+    return "the built-in mainframe defaults";
+  }
 };
 
 // Strictly a decimal number: CLI11 would take "0x10" as 16 and let "1e-400" underflow to 0.
-double parse_orbit_rate(const std::string& text) {
+double parse_decimal(const std::string& text, const char* option, const char* expected) {
   double value = 0.0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (ec != std::errc() || end != text.data() + text.size())
     throw mf::ConfigError(
-        fmt::format("--orbit-rate: expected a rate in rad/s as a decimal number, got \"{}\"", text));
+        fmt::format("{}: expected {} as a decimal number, got \"{}\"", option, expected, text));
   return value;
 }
+
+std::chrono::nanoseconds parse_duration(const std::string& text) {
+  const double s = parse_decimal(text, "--duration", "a time in s");
+  if (!(s > 0.0 && s <= mf::max_sequence_time))
+    throw mf::ConfigError(fmt::format("--duration: {} s is outside (0, {:g}] s", text,
+                                      mf::max_sequence_time));
+  return std::chrono::nanoseconds(std::llround(s * 1e9));
+}
+
+std::atomic<bool> terminate_requested{false};
+extern "C" void on_terminate(int) { terminate_requested = true; }
+
+// No SA_RESTART: the signal should end a wait, and every wait in the run loop retries on EINTR.
+void stop_on_signals() {
+  struct sigaction action {};
+  action.sa_handler = on_terminate;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+struct RunArguments {
+  ConfigSource source;
+  std::string hand, commands, device, link_config, duration, log, integrator, lockstep, input;
+  CLI::Option* hand_option = nullptr;
+  CLI::Option* commands_option = nullptr;
+  CLI::Option* duration_option = nullptr;
+  CLI::Option* lockstep_option = nullptr;
+
+  void add_to(CLI::App& cmd) {
+    source.add_to(cmd);
+    hand_option = cmd.add_option("--hand", hand, "hand-controller script (HNDSGL.DAT) flown "
+                                                 "through OMM and SVX, one word per cycle");
+    commands_option = cmd.add_option("--commands", commands,
+                                     "command sequence (CSV: t,yaw,x,y,z,pitch,roll,mode), the "
+                                     "row in force at each cycle's time");
+    hand_option->excludes(commands_option);
+    cmd.add_option("--device", device, "serial device of the link: a path or fd:N")->required();
+    cmd.add_option("--link-config", link_config, "link configuration (config/link.toml); "
+                                                 "defaults built in");
+    duration_option = cmd.add_option("--duration", duration, "s: Stop at the first cycle at or "
+                                                             "after it");
+    cmd.add_option("--log", log, "run log to create (docs/log.md)");
+    auto* integrator_option =
+        cmd.add_option("--integrator", integrator, "report | exact (default: from the config)");
+    lockstep_option = cmd.add_option("--lockstep", lockstep, "NAME:IN_FD:OUT_FD: follow the "
+                                                             "plant's ticks (docs/simulation.md)");
+    auto* input_option = cmd.add_option("--lockstep-input", input,
+                                        "the lockstep total of the telemetry bytes, e.g. "
+                                        "onboard.link_tx");
+    lockstep_option->needs(input_option);
+    input_option->needs(lockstep_option);
+    // OMM's inputs mean nothing to a command sequence: refuse them rather than ignore them.
+    commands_option->excludes(source.dat)->excludes(source.config)->excludes(integrator_option);
+  }
+
+  int execute() const {
+    if (hand_option->count() == 0 && commands_option->count() == 0)
+      throw mf::ConfigError("run: expected --hand FILE or --commands FILE (what to fly)");
+    auto link = link_config.empty() ? flatfloor::link::LinkConfig{}
+                                    : flatfloor::link::load_link_config(link_config);
+    const std::string link_source =
+        link_config.empty() ? "the built-in link defaults" : link_config;
+    link.serial.device = device;
+
+    mf::RunOptions options;
+    if (duration_option->count() > 0) options.duration = parse_duration(duration);
+    if (lockstep_option->count() > 0) {
+      options.lockstep = flatfloor::sim::parse_endpoint(lockstep, "--lockstep");
+      options.lockstep_input = input;
+    }
+    options.log_file = log;
+    options.terminate = &terminate_requested;
+
+    auto flight = [&] {
+      if (commands_option->count() > 0)
+        return mf::Flight::sequence(mf::read_command_sequence(commands), link, link_source);
+      auto config = source.load();
+      if (!integrator.empty())
+        config.integrator = mf::integrator_from_name(integrator, "--integrator");
+      mf::validate(config, "command line");
+      return mf::Flight::hand(config, source.name(), mf::read_hand_file(hand), hand, link,
+                              link_source);
+    }();
+    options.link = link;
+
+    stop_on_signals();
+    const auto report = mf::run_on_link(flight, options);
+    fmt::print("{}", mf::summary(report));
+    const int status = mf::exit_status(report.result);
+    if (status != 0) fmt::print(stderr, "flatfloor-mainframe: {}\n", report.message);
+    return status;
+  }
+};
 
 void print_summary(const mf::MainframeConfig& config, const std::vector<mf::SimulationRow>& rows,
                    const std::string& csv) {
@@ -99,13 +209,20 @@ int main(int argc, char** argv) {
   svx->add_option("--in", states_file, "CSV of state vectors, header s1,...,s14")->required();
   svx->add_option("--out", commands_file, "output CSV of commands")->required();
 
+  RunArguments run_arguments;
+  auto* run = app.add_subcommand(
+      "run", "the mainframe on the link: hello, one command per major cycle, telemetry in, Stop");
+  run_arguments.add_to(*run);
+
   CLI11_PARSE(app, argc, argv);
 
   try {
+    if (run->parsed()) return run_arguments.execute();
     if (simulate->parsed()) {
       auto config = sim_source.load();
       if (!integrator.empty()) config.integrator = mf::integrator_from_name(integrator, "--integrator");
-      if (orbit_rate_option->count() > 0) config.orbit_rate = parse_orbit_rate(orbit_rate);
+      if (orbit_rate_option->count() > 0)
+        config.orbit_rate = parse_decimal(orbit_rate, "--orbit-rate", "a rate in rad/s");
       mf::validate(config, "command line");
       const auto hand = mf::read_hand_file(hand_file);
       const auto rows = mf::simulate(config, hand);

@@ -1,14 +1,12 @@
 #include "flatfloor/mainframe/svx_csv.hpp"
 
+#include "csv_input.hpp"
 #include "csv_output.hpp"
 
 #include <array>
-#include <charconv>
-#include <cmath>
 #include <fstream>
 #include <stdexcept>
 #include <string_view>
-#include <system_error>
 
 #include <fmt/format.h>
 
@@ -16,21 +14,6 @@ namespace flatfloor::mainframe {
 namespace {
 
 constexpr std::string_view kStateHeader = "s1,s2,s3,s4,s5,s6,s7,s8,s9,s10,s11,s12,s13,s14";
-
-std::string_view without_carriage_return(std::string_view line) {
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  return line;
-}
-
-std::vector<std::string_view> split_fields(std::string_view line) {
-  std::vector<std::string_view> fields;
-  for (std::size_t start = 0;;) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(line.substr(start, comma - start));
-    if (comma == std::string_view::npos) return fields;
-    start = comma + 1;
-  }
-}
 
 class StateParser {
  public:
@@ -47,7 +30,7 @@ class StateParser {
   }
 
   StateVector parse_row(std::string_view line, std::size_t line_number) const {
-    const auto fields = split_fields(line);
+    const auto fields = csv::split_fields(line);
     if (fields.size() != StateVector::size) {
       fail(line_number, fmt::format("expected {} comma-separated fields (s1..s14), found {}",
                                     StateVector::size, fields.size()));
@@ -61,22 +44,10 @@ class StateParser {
 
  private:
   double parse_field(std::string_view field, std::size_t line, std::size_t column) const {
-    const std::string where = fmt::format("column {} (s{})", column, column);
-    // from_chars takes no leading '+', which people write; a second sign stays an error.
-    std::string_view digits = field;
-    if (digits.size() > 1 && digits.front() == '+' && digits[1] != '-') digits.remove_prefix(1);
-    double value = 0.0;
-    const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
-    if (error == std::errc::result_out_of_range) {
-      fail(line, fmt::format("{}: '{}' is out of the range of a double", where, field));
-    }
-    if (error != std::errc{} || end != digits.data() + digits.size()) {
-      fail(line, fmt::format("{}: expected a number, got '{}'", where, field));
-    }
-    if (!std::isfinite(value)) {
-      fail(line, fmt::format("{}: expected a finite number, got '{}'", where, field));
-    }
-    return value;
+    std::string error;
+    const auto value = csv::parse_finite(field, error);
+    if (!value) fail(line, fmt::format("column {} (s{}): {}", column, column, error));
+    return *value;
   }
 
   const std::string& source_;
@@ -88,21 +59,17 @@ std::vector<StateVector> read_state_csv(std::istream& in, const std::string& sou
   const StateParser parser(source);
   std::string text;
   if (!std::getline(in, text)) parser.fail(1, fmt::format("empty; expected the header '{}'", kStateHeader));
-  parser.check_header(without_carriage_return(text));
+  parser.check_header(csv::without_carriage_return(text));
   std::vector<StateVector> states;
   for (std::size_t line_number = 2; std::getline(in, text); ++line_number) {
-    states.push_back(parser.parse_row(without_carriage_return(text), line_number));
+    states.push_back(parser.parse_row(csv::without_carriage_return(text), line_number));
   }
   if (in.bad()) throw InputError(fmt::format("{}: read error", source));
   return states;
 }
 
 std::vector<StateVector> read_state_csv(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec))
-    throw InputError(fmt::format("{}: is a folder; expected a CSV file", file.string()));
-  std::ifstream in(file);
-  if (!in) throw InputError(fmt::format("{}: cannot open for reading", file.string()));
+  std::ifstream in = csv::open(file);
   return read_state_csv(in, file.string());
 }
 

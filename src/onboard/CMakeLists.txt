@@ -1,17 +1,18 @@
 # The TOM-B executive (report ch. 4, Appendix 7): vehicle config, PMAJOR's routines, the device
 # interfaces and the major cycle. Standard library, Eigen and header-only fmt and toml++ only, so
 # it cross-compiles for the vehicle's board.
+# The major-cycle schedule alone: the mainframe runs on the same clock without the executive.
+flatfloor_library(flatfloor_cycle SOURCES periodic_loop.cpp)
 flatfloor_library(flatfloor_onboard
   SOURCES
     decision.cpp
     executive.cpp
     frames.cpp
     motors.cpp
-    periodic_loop.cpp
     thrusters.cpp
     update.cpp
     vehicle_config.cpp
-  DEPS flatfloor_config flatfloor_types Eigen3::Eigen)
+  DEPS flatfloor_config flatfloor_types flatfloor_cycle Eigen3::Eigen)
 target_link_libraries(flatfloor_onboard PRIVATE fmt::fmt-header-only)
 # The executive's device interfaces as a header-only target: the drivers and the node emulators
 # need their types (include/flatfloor/onboard/devices.hpp) but not the executive's library.
