@@ -49,8 +49,11 @@ class Parser {
       c.mode = CommandMode::position;
     } else if (fields[7] == "0") {
       c.mode = CommandMode::rate;
+    } else if (fields[7] == "2") {
+      c.mode = CommandMode::ace;
     } else {
-      fail(line, fmt::format("column 8 (mode): expected 1 (position) or 0 (rate), got '{}'",
+      fail(line, fmt::format("column 8 (mode): expected 1 (position), 0 (rate) or 2 (an ACE "
+                             "firing), got '{}'",
                              fields[7]));
     }
     return entry;

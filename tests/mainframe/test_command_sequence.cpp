@@ -94,7 +94,8 @@ TEST(CommandSequence, EveryRefusalNamesTheFileAndLine) {
       {h + "0,nan,0,0,0,0,0,1\n", "seq.csv:2: column 2 (yaw): expected a finite number, got 'nan'"},
       {h + "0,0,0,0,0,inf,0,1\n", "seq.csv:2: column 6 (pitch): expected a finite number"},
       {h + "0,0,0,0,0,0,1e999,1\n", "seq.csv:2: column 7 (roll): '1e999' is out of the range"},
-      {h + "0,0,0,0,0,0,0,2\n", "seq.csv:2: column 8 (mode): expected 1 (position) or 0 (rate), got '2'"},
+      {h + "0,0,0,0,0,0,0,3\n",
+       "seq.csv:2: column 8 (mode): expected 1 (position), 0 (rate) or 2 (an ACE firing), got '3'"},
       {h + "0,0,0,0,0,0,0,position\n", "seq.csv:2: column 8 (mode)"},
       {h + "0.1,0,0,0,0,0,0,1\n", "seq.csv:2: the first row is at t = 0.1 s; expected 0"},
       {h + "-1,0,0,0,0,0,0,1\n", "seq.csv:2: column 1 (t): -1 s is outside 0 .. 1e+09 s"},
@@ -177,6 +178,17 @@ TEST(Flight, EveryRowMustBeInTheLinksMode) {
   EXPECT_THAT(flight_refusal(std::string(kHeader) + "0,0,0,0,0,0,0,1\n1,0,0,0,0,0,0,0\n", position),
               HasSubstr("seq.csv:3: mode 0 (rate) but the link's command_mode is position "
                         "(link.toml)"));
+}
+
+TEST(Flight, AceFiringsMayComeInEitherModeAndAreCheckedAgainstTheirWords) {
+  // A still, a 2 s firing along x, a coast: the rows of an ACE run (docs/calibration.md).
+  const std::string ace = std::string(kHeader) + "0,0,0,0,0,0,0,2\n5,0,2.0,0,0,0,0,2\n10,0,0,0,0,0,0,2\n";
+  EXPECT_NO_THROW(Flight::sequence(parse(ace), link::LinkConfig{}, "l"));
+  link::LinkConfig rate;
+  rate.mode = CommandMode::rate;
+  EXPECT_NO_THROW(Flight::sequence(parse(ace), rate, "l"));
+  EXPECT_THAT(flight_refusal(std::string(kHeader) + "0,0,0,0,0.1,0,0,2\n", link::LinkConfig{}),
+              HasSubstr("seq.csv:2: the command at t = 0 s cannot be sent: ACE command word 4 (z)"));
 }
 
 TEST(Flight, ASequenceHoldsItsLastRowForEver) {

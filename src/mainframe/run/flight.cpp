@@ -11,7 +11,12 @@ namespace flatfloor::mainframe {
 namespace {
 
 const char* to_string(CommandMode mode) {
-  return mode == CommandMode::position ? "position" : "rate";
+  switch (mode) {
+    case CommandMode::position: return "position";
+    case CommandMode::rate: return "rate";
+    case CommandMode::ace: return "an ACE firing";
+  }
+  return "?";
 }
 
 // The codec's verdict on a command, before any sequence number is spent on it.
@@ -60,7 +65,8 @@ Flight Flight::hand(const MainframeConfig& config, const std::string& config_sou
 Flight Flight::sequence(CommandSequence commands, const link::LinkConfig& link,
                         const std::string& link_source) {
   for (const auto& entry : commands.entries) {
-    if (entry.command.mode != link.mode) {
+    // An ACE firing (docs/onboard.md) is open loop: it may come in a run of either mode.
+    if (entry.command.mode != link.mode && entry.command.mode != CommandMode::ace) {
       throw InputError(fmt::format(
           "{}:{}: mode {} ({}) but the link's command_mode is {} ({}): every command must be in "
           "the link's mode",
