@@ -22,4 +22,4 @@ target_link_libraries(flatfloor_link PRIVATE fmt::fmt-header-only flatfloor_conf
 
 flatfloor_executable(flatfloor-link SOURCES tools/flatfloor_link.cpp DEPS flatfloor_link CLI11::CLI11)
 flatfloor_executable(flatfloor-link-emu SOURCES tools/flatfloor_link_emu.cpp
-  DEPS flatfloor_link CLI11::CLI11 fmt::fmt-header-only)
+  DEPS flatfloor_link flatfloor_lockstep CLI11::CLI11 fmt::fmt-header-only)

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <set>
 #include <string_view>
+#include <vector>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -99,6 +101,41 @@ std::chrono::nanoseconds seconds(double s) {
 
 double to_seconds(std::chrono::nanoseconds d) { return std::chrono::duration<double>(d).count(); }
 
+// outages = [[start, end], ...]: seconds of the emulator's time, from its start.
+std::vector<Outage> read_outages(Reader& r, std::string_view section,
+                                 const std::vector<Outage>& fallback) {
+  const toml::node* node = r.find(section, "outages");
+  if (node == nullptr) return fallback;
+  const std::string field = fmt::format("{}.outages", section);
+  const toml::array* windows = node->as_array();
+  if (windows == nullptr) {
+    r.fail(*node, field, "expected a list of [start, end] windows in s, e.g. [[20.0, 22.0]]");
+  }
+  std::vector<Outage> outages;
+  for (std::size_t i = 0; i < windows->size(); ++i) {
+    const toml::node& window = *windows->get(i);
+    const std::string name = fmt::format("{}[{}]", field, i);
+    const toml::array* pair = window.as_array();
+    if (pair == nullptr || pair->size() != 2) {
+      r.fail(window, name, "expected [start, end], two times in s");
+    }
+    const auto start = pair->get(0)->value<double>();
+    const auto end = pair->get(1)->value<double>();
+    // 1e9 s keeps the nanoseconds inside 64 bits.
+    const auto valid = [](const std::optional<double>& v) {
+      return v && std::isfinite(*v) && *v >= 0.0 && *v <= 1e9;
+    };
+    if (!valid(start) || !valid(end)) {
+      r.fail(window, name, "expected [start, end] with times in s, finite, 0..1e9");
+    }
+    if (!(*start < *end)) {
+      r.fail(window, name, fmt::format("expected start < end, got [{}, {}]", *start, *end));
+    }
+    outages.push_back({seconds(*start), seconds(*end)});
+  }
+  return outages;
+}
+
 ChannelConfig read_channel(Reader& r, std::string_view section, const ChannelConfig& fallback) {
   ChannelConfig c;
   c.delay = seconds(r.real(section, "delay", to_seconds(fallback.delay), 0.0, 60.0,
@@ -119,6 +156,7 @@ ChannelConfig read_channel(Reader& r, std::string_view section, const ChannelCon
   c.queue_limit = static_cast<std::size_t>(
       r.integer(section, "queue_limit", static_cast<std::int64_t>(fallback.queue_limit), 1,
                 1'000'000, "a number of frames, 1..1000000"));
+  c.outages = read_outages(r, section, fallback.outages);
   return c;
 }
 

@@ -1,10 +1,18 @@
 #include "flatfloor/link/emulator.hpp"
 
 #include <algorithm>
+#include <utility>
 
 namespace flatfloor::link {
 
-Channel::Channel(ChannelConfig config, std::uint64_t seed) : config_(config), rng_(seed) {}
+Channel::Channel(ChannelConfig config, std::uint64_t seed, EmulatorClock::time_point origin)
+    : config_(std::move(config)), origin_(origin), rng_(seed) {}
+
+bool Channel::cut_at(EmulatorClock::time_point now) const {
+  const auto t = now - origin_;
+  return std::any_of(config_.outages.begin(), config_.outages.end(),
+                     [&](const Outage& o) { return o.start <= t && t < o.end; });
+}
 
 double Channel::uniform() {
   // 53 random bits: the same doubles on every platform (std's distributions are not specified).
@@ -30,6 +38,10 @@ void Channel::flip_bits(std::vector<std::uint8_t>& bytes) {
 void Channel::push(std::span<const std::uint8_t> unit, EmulatorClock::time_point now) {
   ++counters_.units;
   const std::uint64_t index = entered_++;
+  if (cut_at(now)) {
+    ++counters_.cut;
+    return;
+  }
   if (queue_.size() >= config_.queue_limit) {
     ++counters_.overflow;
     return;

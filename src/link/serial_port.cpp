@@ -7,8 +7,10 @@
 
 #include <array>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <stdexcept>
+#include <string_view>
 #include <utility>
 
 #include <fmt/format.h>
@@ -29,7 +31,28 @@ unsigned baud_constant(int baud) {
 }
 
 SerialPort::SerialPort(SerialConfig config) : config_(std::move(config)) {
-  if (config_.device.empty()) throw std::invalid_argument("serial.device: expected a device path");
+  if (config_.device.empty()) {
+    throw std::invalid_argument("serial.device: expected a device path or fd:N");
+  }
+  static constexpr std::string_view fd_prefix = "fd:";
+  if (config_.device.compare(0, fd_prefix.size(), fd_prefix) == 0) {
+    const std::string_view digits = std::string_view(config_.device).substr(fd_prefix.size());
+    int n = -1;
+    const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), n);
+    if (digits.empty() || error != std::errc{} || end != digits.data() + digits.size() || n < 0) {
+      throw std::invalid_argument(fmt::format(
+          "serial.device = \"{}\": expected fd:N with N a non-negative integer (a descriptor "
+          "passed by the parent process)",
+          config_.device));
+    }
+    if (fcntl(n, F_GETFD) < 0) {
+      throw std::invalid_argument(fmt::format(
+          "serial.device = \"{}\": descriptor {} is not open in this process (expected one "
+          "passed by the parent process)",
+          config_.device, n));
+    }
+    inherited_ = n;
+  }
   if (baud_constant(config_.baud) == 0) {
     throw std::invalid_argument(fmt::format(
         "serial.baud = {}: expected a standard rate (1200 .. 3000000, e.g. 9600, 115200)",
@@ -50,12 +73,33 @@ SerialPort::~SerialPort() {
 }
 
 bool SerialPort::reopen() {
+  if (inherited_ >= 0) {
+    if (fd_ >= 0) return true;
+    if (inherited_used_) return false;  // last_error_ says why it went down, and that it stays
+    inherited_used_ = true;
+    fd_ = inherited_;
+    const int flags = fcntl(fd_, F_GETFL);
+    if (flags < 0 || fcntl(fd_, F_SETFL, flags | O_NONBLOCK) != 0) {
+      go_down("fcntl(O_NONBLOCK)", errno);
+      return false;
+    }
+    // Taken up: this process's children must not hold the line open behind its back.
+    if (fcntl(fd_, F_SETFD, FD_CLOEXEC) != 0) {
+      go_down("fcntl(FD_CLOEXEC)", errno);
+      return false;
+    }
+    return set_line();
+  }
   if (fd_ >= 0) close(fd_);
   fd_ = open(config_.device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) {
     last_error_ = fmt::format("{}: open: {}", config_.device, std::strerror(errno));
     return false;
   }
+  return set_line();
+}
+
+bool SerialPort::set_line() {
   termios t{};
   if (tcgetattr(fd_, &t) != 0) {
     go_down("tcgetattr (not a terminal?)", errno);
@@ -85,6 +129,7 @@ bool SerialPort::reopen() {
 void SerialPort::go_down(const char* why, int error) {
   last_error_ = fmt::format("{}: {}: {}", config_.device, why,
                             error != 0 ? std::strerror(error) : "end of file");
+  if (inherited_ >= 0) last_error_ += " (an inherited descriptor: it stays down, nothing can reopen it)";
   if (fd_ >= 0) {
     close(fd_);
     ++disconnects_;
@@ -104,26 +149,35 @@ std::size_t SerialPort::read(std::span<std::uint8_t> out) {
   return 0;
 }
 
-bool SerialPort::write(std::span<const std::uint8_t> bytes, int timeout_ms) {
+std::size_t SerialPort::write_now(std::span<const std::uint8_t> bytes) {
   std::size_t done = 0;
-  while (done < bytes.size()) {
-    if (fd_ < 0) return false;
+  while (done < bytes.size() && fd_ >= 0) {
     const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
     if (n > 0) {
       done += static_cast<std::size_t>(n);
+    } else if (n < 0 && errno == EINTR) {
       continue;
-    }
-    if (n < 0 && errno != EAGAIN && errno != EINTR) {
+    } else if (n < 0 && errno != EAGAIN) {
       go_down("write", errno);
-      return false;
+    } else {
+      break;  // full
     }
+  }
+  return done;
+}
+
+bool SerialPort::write(std::span<const std::uint8_t> bytes, int timeout_ms) {
+  std::size_t done = 0;
+  while (true) {
+    done += write_now(bytes.subspan(done));
+    if (fd_ < 0) return false;
+    if (done == bytes.size()) return true;
     pollfd p{fd_, POLLOUT, 0};
     if (poll(&p, 1, timeout_ms) <= 0) {
       last_error_ = fmt::format("{}: write: device full for {} ms", config_.device, timeout_ms);
       return false;
     }
   }
-  return true;
 }
 
 bool SerialPort::wait_readable(int timeout_ms) const {

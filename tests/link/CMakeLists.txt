@@ -8,7 +8,7 @@ flatfloor_test(test_serial_port SOURCES test_serial_port.cpp DEPS flatfloor_link
 target_link_libraries(test_serial_port PRIVATE util)
 flatfloor_test(test_emulator SOURCES test_emulator.cpp DEPS flatfloor_link LABELS unit)
 flatfloor_test(test_link_config SOURCES test_config.cpp DEPS flatfloor_link LABELS unit)
-flatfloor_test(test_emulator_process SOURCES test_emulator_process.cpp DEPS flatfloor_link LABELS unit)
+flatfloor_test(test_emulator_process SOURCES test_emulator_process.cpp DEPS flatfloor_link flatfloor_lockstep LABELS unit)
 target_link_libraries(test_emulator_process PRIVATE util)
 add_dependencies(test_emulator_process flatfloor-link-emu)
 # Kernel CAN (vcan0, vcan1): excluded from the normal run (ctest -LE vcan), run by the rig.

@@ -1,17 +1,20 @@
-// The link emulator in simulated time: delay and jitter bounds, the rate limit, and counters that
-// match the injected faults at the receiving end. Deterministic: time is a parameter, and the seed
-// fixes every draw.
+// The link emulator in simulated time: delay and jitter bounds, the rate limit, counters that
+// match the injected faults at the receiving end, and outage windows (their config too).
+// Deterministic: time is a parameter, and the seed fixes every draw.
 
 #include <gtest/gtest.h>
 
 #include <array>
+#include <functional>
 #include <map>
 #include <vector>
 
+#include "flatfloor/link/config.hpp"
 #include "flatfloor/link/emulator.hpp"
 #include "flatfloor/link/receiver.hpp"
 #include "flatfloor/link/serial_framing.hpp"
 #include "support.hpp"
+#include "temp_dir.hpp"
 
 namespace flatfloor::link {
 namespace {
@@ -200,6 +203,137 @@ TEST(Emulator, SameSeedSameOutputOtherSeedOtherOutput) {
   };
   EXPECT_EQ(trace(5), trace(5));
   EXPECT_NE(trace(5), trace(6));
+}
+
+// Units of one byte (their entry number) pushed every 100 ms from `first` on, but for those
+// `skip` names; what came out, in order, and when.
+std::vector<std::pair<Time, std::uint8_t>> pulse(Channel& channel, Time first, int count,
+                                                 const std::function<bool(int)>& skip = {}) {
+  std::vector<std::pair<Time, std::uint8_t>> out;
+  const auto collect = [&](Time now) {
+    channel.deliver_due(now, [&](std::span<const std::uint8_t> unit) {
+      out.emplace_back(now, unit[0]);
+    });
+  };
+  for (int i = 0; i < count; ++i) {
+    const Time now = first + i * 100ms;
+    collect(now);
+    if (skip && skip(i + 1)) continue;
+    const std::array<std::uint8_t, 1> unit = {static_cast<std::uint8_t>(i + 1)};
+    channel.push(unit, now);
+  }
+  while (channel.next_due()) collect(*channel.next_due());
+  return out;
+}
+
+TEST(Outages, UnitsEnteringInsideAWindowAreCutTheRestArrive) {
+  ChannelConfig up{500ms, 0ns, 0.0};
+  up.outages = {{1s, 1500ms}, {3s, 3200ms}};
+  Channel channel(up, 1);
+  const auto out = pulse(channel, Time{}, 40);  // t = 0.0 .. 3.9 s
+  // Cut: entered at 1.0 .. 1.4 s (units 11..15) and 3.0, 3.1 s (31, 32). The windows are
+  // half-open: 1.5 s and 3.2 s pass.
+  std::vector<std::uint8_t> expected;
+  for (int i = 1; i <= 40; ++i)
+    if (!(i >= 11 && i <= 15) && i != 31 && i != 32) expected.push_back(static_cast<std::uint8_t>(i));
+  std::vector<std::uint8_t> got;
+  for (const auto& [at, unit] : out) got.push_back(unit);
+  EXPECT_EQ(got, expected);
+  for (const auto& [at, unit] : out) EXPECT_EQ(at, Time{} + (unit - 1) * 100ms + 500ms) << int{unit};
+  const ChannelCounters& c = channel.counters();
+  EXPECT_EQ(c.units, 40U);
+  EXPECT_EQ(c.cut, 7U);
+  EXPECT_EQ(c.delivered, 33U);
+  EXPECT_EQ(c.lost + c.overflow, 0U) << "a cut is counted as a cut only";
+}
+
+TEST(Outages, UnitsAlreadyOnTheirWayCrossTheWindow) {
+  // Entered at 0.5 .. 0.9 s, due at 1.0 .. 1.4 s, inside the window: past the cut, they arrive.
+  ChannelConfig up{500ms, 0ns, 0.0};
+  up.outages = {{1s, 2s}};
+  Channel channel(up, 1);
+  const auto out = pulse(channel, Time{}, 10);
+  ASSERT_EQ(out.size(), 10U);
+  EXPECT_EQ(channel.counters().cut, 0U);
+}
+
+TEST(Outages, WindowsAreMeasuredFromTheChannelsOrigin) {
+  // The process passes its start as the origin; windows are emulator time, not clock time.
+  ChannelConfig up{0ns, 0ns, 0.0};
+  up.outages = {{200ms, 400ms}};
+  const Time origin = Time{} + 1000s;
+  Channel channel(up, 1, origin);
+  const auto out = pulse(channel, origin, 6);
+  std::vector<std::uint8_t> got;
+  for (const auto& [at, unit] : out) got.push_back(unit);
+  EXPECT_EQ(got, (std::vector<std::uint8_t>{1, 2, 5, 6}));
+  Channel at_epoch(up, 1);
+  EXPECT_EQ(pulse(at_epoch, origin, 6).size(), 6U) << "1000 s after its origin: no outage";
+}
+
+TEST(Outages, ACutUnitDrawsNothingAndTakesNoTimeOnTheLink) {
+  // With loss, jitter and a rate limit on, a run with a window gives exactly the run without it
+  // whose sender kept quiet during the window: a cut unit neither draws from the generator nor
+  // occupies the link.
+  ChannelConfig up{270ms, 20ms, 10e3, 0.3};
+  ChannelConfig uncut = up;
+  up.outages = {{1s, 2s}};
+  Channel cut(up, 9);
+  Channel quiet(uncut, 9);
+  const auto in_window = [](int unit) { return unit >= 11 && unit <= 20; };
+  const auto out = pulse(cut, Time{}, 50);
+  EXPECT_EQ(out, pulse(quiet, Time{}, 50, in_window));
+  EXPECT_EQ(cut.counters().cut, 10U);
+  EXPECT_EQ(cut.counters().lost, quiet.counters().lost);
+  EXPECT_GT(cut.counters().lost, 5U) << "the loss draws are in play";
+}
+
+class OutageConfig : public tests::TempDirTest {
+ protected:
+  OutageConfig() : TempDirTest("flatfloor-link") {}
+  std::string error_of(const std::string& text) {
+    const auto file = write("link.toml", text);
+    try {
+      load_link_config(file);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+};
+
+TEST_F(OutageConfig, WindowsAreReadPerDirection) {
+  const auto file = write("link.toml",
+                          "[emulator.uplink]\noutages = [[20.0, 22.0], [30, 30.5]]\n"
+                          "[emulator.downlink]\noutages = [[0.0, 0.1]]\n");
+  const LinkConfig c = load_link_config(file);
+  EXPECT_EQ(c.emulator.uplink.outages, (std::vector<Outage>{{20s, 22s}, {30s, 30500ms}}));
+  EXPECT_EQ(c.emulator.downlink.outages, (std::vector<Outage>{{0s, 100ms}}));
+  EXPECT_TRUE(LinkConfig{}.emulator.uplink.outages.empty()) << "none by default";
+  const LinkConfig shipped = load_link_config(FLATFLOOR_SOURCE_DIR "/config/link.toml");
+  EXPECT_TRUE(shipped.emulator.uplink.outages.empty());
+  EXPECT_TRUE(shipped.emulator.downlink.outages.empty());
+}
+
+TEST_F(OutageConfig, BadWindowsNameFileLineAndWhatWasExpected) {
+  const std::string section = "[emulator.uplink]\n\n";
+  const auto check = [&](const std::string& value, const std::string& field,
+                         const std::string& expected) {
+    const std::string what = error_of(section + "outages = " + value + "\n");
+    EXPECT_NE(what.find("link.toml:3: " + field + ": expected " + expected), std::string::npos)
+        << value << " -> " << what;
+  };
+  check("[[22.0, 20.0]]", "emulator.uplink.outages[0]", "start < end, got [22, 20]");
+  check("[[1.0, 1.0]]", "emulator.uplink.outages[0]", "start < end");
+  check("[[0.0, 1.0], [-1.0, 2.0]]", "emulator.uplink.outages[1]", "[start, end] with times in s");
+  check("[[0.0, inf]]", "emulator.uplink.outages[0]", "[start, end] with times in s, finite");
+  check("[[nan, 1.0]]", "emulator.uplink.outages[0]", "[start, end] with times in s, finite");
+  check("[[0.0, 2e9]]", "emulator.uplink.outages[0]", "[start, end] with times in s, finite, 0..1e9");
+  check("[[1.0]]", "emulator.uplink.outages[0]", "[start, end], two times in s");
+  check("[[1.0, 2.0, 3.0]]", "emulator.uplink.outages[0]", "[start, end], two times in s");
+  check("[1.0, 2.0]", "emulator.uplink.outages[0]", "[start, end], two times in s");
+  check("[[\"a\", 2.0]]", "emulator.uplink.outages[0]", "[start, end] with times in s");
+  check("20.0", "emulator.uplink.outages", "a list of [start, end] windows in s");
 }
 
 TEST(UnitSplitter, SplitsAtDelimitersAndCapsLongUnits) {

@@ -13,9 +13,14 @@
 //   - a queue of at most queue_limit units: a sender faster than the rate limit would otherwise grow
 //     memory and latency without bound; a unit that finds the queue full is dropped (`overflow`)
 //     before it occupies the link, as a full relay buffer drops it;
+//   - outages: windows [start, end) of the emulator's time in which the link is cut: every unit
+//     that enters then is lost (`cut`) without occupying the link or drawing from the generator;
+//     units that entered before the window still arrive (they are past the cut, in the relay);
 // all drawn from one seeded generator in a fixed order: the same seed and the same input give the
 // same output, bit for bit. Time is a parameter of every call, so tests run in simulated time and
-// the process (flatfloor-link-emu) passes the monotonic clock.
+// the process (flatfloor-link-emu) passes the monotonic clock, or in lockstep the ticks' time.
+// The emulator's time is measured from an origin given to the Channel: the process's start, or
+// the simulation's zero in lockstep.
 
 #include <chrono>
 #include <cstddef>
@@ -29,6 +34,13 @@ namespace flatfloor::link {
 
 using EmulatorClock = std::chrono::steady_clock;
 
+// A window of the emulator's time, from its origin: start <= t < end.
+struct Outage {
+  std::chrono::nanoseconds start{0};
+  std::chrono::nanoseconds end{0};
+  bool operator==(const Outage&) const = default;
+};
+
 struct ChannelConfig {
   std::chrono::nanoseconds delay{0};
   std::chrono::nanoseconds jitter{0};
@@ -41,6 +53,7 @@ struct ChannelConfig {
   // 512 frames: a full queue of 25-byte command frames is 10 s of the 10 kbit/s uplink, far beyond
   // the 0.27 s delay, yet a burst of a few hundred frames (a test, a reconnect) still passes whole.
   std::size_t queue_limit = 512;
+  std::vector<Outage> outages{};
 };
 
 struct EmulatorConfig {
@@ -59,11 +72,13 @@ struct ChannelCounters {
   std::uint64_t duplicated = 0;
   std::uint64_t reordered = 0;  // delivered after a unit that entered later
   std::uint64_t overflow = 0;   // dropped on entry: the queue held queue_limit units
+  std::uint64_t cut = 0;        // lost on entry: inside an outage window
 };
 
 class Channel {
  public:
-  Channel(ChannelConfig config, std::uint64_t seed);
+  // `origin`: the time the outage windows are measured from.
+  Channel(ChannelConfig config, std::uint64_t seed, EmulatorClock::time_point origin = {});
 
   void push(std::span<const std::uint8_t> unit, EmulatorClock::time_point now);
 
@@ -89,6 +104,7 @@ class Channel {
     std::vector<std::uint8_t> bytes;
   };
 
+  bool cut_at(EmulatorClock::time_point now) const;
   double uniform();
   bool happens(double probability);
   void flip_bits(std::vector<std::uint8_t>& bytes);
@@ -96,6 +112,7 @@ class Channel {
   Pending pop();
 
   ChannelConfig config_;
+  EmulatorClock::time_point origin_;
   std::mt19937_64 rng_;
   std::vector<Pending> queue_;  // sorted by (due, order)
   EmulatorClock::time_point link_free_{};
