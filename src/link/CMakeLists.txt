@@ -1,10 +1,11 @@
 # The link: frame codec (header, words, CRC-32C, COBS, ISO-TP segmentation), messages, transports
 # (serial termios, CAN) and the TDRSS link emulator.
+# CRC-32C alone: the run log checks its records with the link's checksum, nothing else of it.
+flatfloor_library(flatfloor_crc32c SOURCES crc32c.cpp)
 flatfloor_library(flatfloor_link
   SOURCES
     cobs.cpp
     config.cpp
-    crc32c.cpp
     dissector.cpp
     emulator.cpp
     frame.cpp
@@ -15,7 +16,7 @@ flatfloor_library(flatfloor_link
     serial_framing.cpp
     serial_port.cpp
     session.cpp
-  DEPS flatfloor_types flatfloor_can)
+  DEPS flatfloor_types flatfloor_can flatfloor_crc32c)
 # Header-only fmt, and toml++ header-only through flatfloor_config, so that the link builds for
 # the vehicle as well (Debian's compiled fmt and toml++ are for the build host only).
 target_link_libraries(flatfloor_link PRIVATE fmt::fmt-header-only flatfloor_config)
