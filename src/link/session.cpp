@@ -14,6 +14,8 @@ Session::Session(Hello local)
                 local.role == Role::mainframe ? Direction::downlink : Direction::uplink) {}
 
 Frame Session::hello() {
+  hello_owed_ = false;
+  message_since_hello_ = false;
   Frame frame;
   // A hello always encodes: it has no value that can be out of range.
   sender_.prepare(local_, frame);
@@ -33,6 +35,7 @@ std::optional<Message> Session::accept(std::span<const std::uint8_t> bytes) {
   auto received = receiver_.accept(bytes);
   if (!received || state_ == State::refused) return std::nullopt;
   if (const auto* peer = std::get_if<Hello>(&received->message)) {
+    hello_owed_ = !message_since_hello_;
     if (auto mismatch = hello_mismatch(local_, *peer)) {
       state_ = State::refused;
       refusal_ = *mismatch;
@@ -48,6 +51,8 @@ std::optional<Message> Session::accept(std::span<const std::uint8_t> bytes) {
     --receiver_.counters().accepted;
     return std::nullopt;
   }
+  message_since_hello_ = true;
+  hello_owed_ = false;
   return received->message;
 }
 

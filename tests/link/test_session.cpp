@@ -40,6 +40,34 @@ TEST(Session, MatchingHellosRun) {
   EXPECT_TRUE(std::holds_alternative<Stop>(*got));
 }
 
+// A lost hello: TOM-B is running (it heard the mainframe) but the mainframe never got TOM-B's, so
+// it says hello again; TOM-B owes an answer. Once telemetry or commands flow nobody owes one, so
+// a duplicate hello on a running link starts no ping-pong.
+TEST(Session, AHelloIsOwedOnlyWhileThePeerHasSentNothingElse) {
+  Session mainframe(hello_of(Role::mainframe));
+  Session tom_b(hello_of(Role::tom_b));
+  (void)tom_b.hello();  // lost on the line
+  const auto first = bytes_of(mainframe.hello());
+  tom_b.accept(first);
+  EXPECT_EQ(tom_b.state(), Session::State::running);
+  EXPECT_TRUE(tom_b.hello_owed());
+  const auto answer = bytes_of(tom_b.hello());
+  EXPECT_FALSE(tom_b.hello_owed());  // paid
+  mainframe.accept(answer);
+  EXPECT_EQ(mainframe.state(), Session::State::running);
+  EXPECT_TRUE(mainframe.hello_owed());  // it cannot tell yet that TOM-B heard it
+  Frame command;
+  ASSERT_FALSE(mainframe.prepare(Command{}, command));
+  ASSERT_TRUE(tom_b.accept(bytes_of(command)));
+  Frame telemetry;
+  ASSERT_FALSE(tom_b.prepare(Telemetry{}, telemetry));
+  ASSERT_TRUE(mainframe.accept(bytes_of(telemetry)));
+  EXPECT_FALSE(mainframe.hello_owed());  // TOM-B talks: it has heard this end
+  // The same first hello again (a duplicate on the line) after commands: TOM-B owes nothing.
+  tom_b.accept(first);
+  EXPECT_FALSE(tom_b.hello_owed());
+}
+
 TEST(Session, NothingPassesBeforeTheHello) {
   Session mainframe(hello_of(Role::mainframe));
   Session tom_b(hello_of(Role::tom_b));

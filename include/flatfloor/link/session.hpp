@@ -28,6 +28,11 @@ class Session {
   std::optional<Message> accept(std::span<const std::uint8_t> bytes);
 
   State state() const { return state_; }
+  // True when this end owes the peer its hello: the peer's came, and nothing else has come from
+  // it since this end last sent its own, so the peer may not have heard this end (a noisy line
+  // loses frames) and would wait for ever. Sending hello() pays it. Both ends answering only
+  // then stop as soon as either has heard a command or telemetry: no hello ping-pong.
+  bool hello_owed() const { return hello_owed_; }
   // Why the session refused to run (empty otherwise).
   const std::string& refusal() const { return refusal_; }
   const LinkCounters& counters() const { return receiver_.counters(); }
@@ -37,6 +42,8 @@ class Session {
   Sender sender_;
   Receiver receiver_;
   State state_ = State::waiting_for_hello;
+  bool hello_owed_ = false;
+  bool message_since_hello_ = false;  // from the peer, since this end's last hello
   std::string refusal_;
 };
 

@@ -27,14 +27,8 @@ std::uint64_t MainframeLink::read(std::int64_t t_ns, std::uint64_t limit) {
     deframer_.feed(std::span<const std::uint8_t>(buffer.data(), n), framing_,
                    [&](std::span<const std::uint8_t> block) {
                      log_.received(t_ns, block);
-                     const auto accepted = session_.counters().accepted;
                      const auto message = session_.accept(block);
-                     if (!message) {
-                       // The session keeps a hello to itself; it is the only frame it counts
-                       // as accepted without handing it on.
-                       if (session_.counters().accepted > accepted) peer_hello_ = true;
-                       return;
-                     }
+                     if (!message) return;
                      // The session takes only the downlink: telemetry is all that gets through.
                      if (const auto* t = std::get_if<link::Telemetry>(&*message)) {
                        telemetry_.push_back(*t);
@@ -78,11 +72,6 @@ bool MainframeLink::write(const link::Frame& frame, std::int64_t t_ns, int timeo
   return true;
 }
 
-bool MainframeLink::take_peer_hello() {
-  const bool came = peer_hello_;
-  peer_hello_ = false;
-  return came;
-}
 
 std::vector<link::Telemetry> MainframeLink::take_telemetry() {
   std::vector<link::Telemetry> out;

@@ -36,8 +36,6 @@ class MainframeLink {
   bool send(const link::Message& message, std::int64_t t_ns, int timeout_ms);
 
   std::vector<link::Telemetry> take_telemetry();
-  // True once for any number of TOM-B's hellos the session accepted since the last call.
-  bool take_peer_hello();
   const link::Session& session() const { return session_; }
   link::LinkCounters counters() const { return session_.counters() + framing_; }
   std::uint64_t tx_bytes() const { return tx_bytes_; }
@@ -56,7 +54,6 @@ class MainframeLink {
   link::Session session_;
   RunLog& log_;
   std::vector<link::Telemetry> telemetry_;
-  bool peer_hello_ = false;
   std::uint64_t tx_bytes_ = 0;
   std::uint64_t rx_bytes_ = 0;
 };

@@ -143,7 +143,6 @@ class Runner {
     ++report_.cycles;
     const auto received = take_telemetry(log_t);
     const auto& session = link_.session();
-    const bool peer_hello = link_.take_peer_hello();
     if (session.state() == link::Session::State::refused) {
       // TOM-B learns of the disagreement from this end's hello and refuses too, instead of
       // waiting for it for ever.
@@ -178,9 +177,10 @@ class Runner {
       sent(link_.send_hello(log_t, write_timeout()));
       return true;
     }
-    // TOM-B sends its hello until it has this end's: answering each one (at most one a cycle)
-    // brings both ends up whichever started first, and whichever hellos the line lost.
-    if (peer_hello) sent(link_.send_hello(log_t, write_timeout()));
+    // TOM-B said hello and has sent nothing since ours: it may not have heard it. Answering
+    // then (at most once a cycle) brings both ends up whichever started first and whichever
+    // hellos the line lost, and stops once telemetry flows (link::Session::hello_owed).
+    if (session.hello_owed()) sent(link_.send_hello(log_t, write_timeout()));
     // Silence counts once a command is out: TOM-B answers the cycle after it has one.
     if (report_.commands > 0) {
       if (received.empty()) {

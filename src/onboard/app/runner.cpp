@@ -174,6 +174,9 @@ RunResult run_onboard(const RunContext& c) {
       send_hello();
       continue;
     }
+    // The mainframe said hello and has sent nothing since ours: it may not have heard it (a
+    // noisy line loses frames) and would wait for ever.
+    if (session.hello_owed()) send_hello();
     if (uplink.abort()) return finish(RunResult::aborted);
     if (uplink.stop()) return finish(RunResult::stopped);
 
