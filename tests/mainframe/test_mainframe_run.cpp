@@ -60,8 +60,13 @@ class Child {
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&actions, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    // dup2 onto another number clears close-on-exec; onto the same one it would not.
-    for (const auto& [here, there] : inherit) posix_spawn_file_actions_adddup2(&actions, here, there);
+    // dup2 onto another number clears close-on-exec; onto the same one it would not. Each source
+    // is first copied above every target, so that one dup2 cannot overwrite the next's source.
+    std::vector<int> copies;
+    for (const auto& [here, there] : inherit) {
+      copies.push_back(fcntl(here, F_DUPFD_CLOEXEC, 100));
+      posix_spawn_file_actions_adddup2(&actions, copies.back(), there);
+    }
     std::vector<std::string> all = {binary};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
@@ -69,6 +74,7 @@ class Child {
     argv.push_back(nullptr);
     const int spawned = posix_spawn(&pid_, binary.c_str(), &actions, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&actions);
+    for (const int copy : copies) close(copy);
     if (spawned != 0) throw std::runtime_error("cannot start " + binary);
     pidfd_ = pidfd_open(pid_, 0);
     if (pidfd_ < 0) throw std::runtime_error("pidfd_open");
@@ -677,8 +683,8 @@ TEST_F(MainframeRun, BadInputIsRefusedBeforeTheDeviceOpens) {
   const auto bad = write("bad.csv", "t,yaw,x,y,z,pitch,roll,mode\n0,0,0,0,0,0,0,1\n1,0,0,0,0,0,0,9\n");
   Child mainframe({"run", "--commands", bad.string(), "--device", (dir_ / "no-such-tty").string()}, dir_);
   EXPECT_EQ(mainframe.wait(), 1);
-  EXPECT_THAT(mainframe.err(), HasSubstr(bad.string() + ":3: column 8 (mode): expected 1 (position) "
-                                         "or 0 (rate), got '9'"));
+  EXPECT_THAT(mainframe.err(), HasSubstr(bad.string() + ":3: column 8 (mode): expected 1 (position), "
+                                         "0 (rate) or 2 (an ACE firing), got '9'"));
   const auto good = write("good.csv", "t,yaw,x,y,z,pitch,roll,mode\n0,0,0,0,0,0,0,1\n");
   Child missing({"run", "--commands", good.string(), "--device", (dir_ / "no-such-tty").string()}, dir_);
   EXPECT_EQ(missing.wait(), 1);
