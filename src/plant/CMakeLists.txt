@@ -1,2 +1,5 @@
 add_subdirectory(dynamics)
+add_subdirectory(sensors)
+add_subdirectory(settings)
 add_subdirectory(nodes)
+add_subdirectory(app)

@@ -201,6 +201,192 @@ TEST(Dynamics, ABadConfigIsRefused) {
   EXPECT_THROW(Dynamics{bent}, std::invalid_argument);
 }
 
+// ---- propellant ----
+
+constexpr double isp = 65.0;
+
+PlantConfig with_gas(double gas) {
+  auto config = tom_b();
+  config.propellant = Propellant{gas, isp};
+  return config;
+}
+
+TEST(Propellant, AFiringUsesThrustOverIspG0PerThruster) {
+  // Two thrusters for 0.1 s: 2 * 13.345 * 0.1 / (65 * 9.80665) = 4.18711 g.
+  Dynamics plant(with_gas(136.4));
+  plant.load(loads({{1, 1000}, {4, 1000}}));
+  plant.advance_ticks(2 * cycle);
+  const double used = 2 * f * 0.1 / (isp * 9.80665);
+  EXPECT_NEAR(plant.propellant_used(), used, 1e-12);
+  EXPECT_NEAR(plant.propellant_used(), 4.18711e-3, 1e-8);
+  EXPECT_NEAR(plant.propellant_left(), 136.4 - used, 1e-12);
+  EXPECT_NEAR(plant.mass(), m - used, 1e-12);
+  EXPECT_FALSE(plant.tank_empty_at());
+}
+
+TEST(Propellant, TheBaseSpeedsUpAsTheRocketEquationSays) {
+  // 10 s of two thrusters: dv = Isp g0 ln(m0 / m1), 1.8e-4 more than 2 F t / m0.
+  Dynamics plant(with_gas(136.4));
+  for (int k = 0; k < 100; ++k) {
+    plant.load(loads({{1, 1000}, {4, 1000}}));
+    plant.advance_ticks(cycle);
+  }
+  const double m1 = m - 2 * f * 10.0 / (isp * 9.80665);
+  EXPECT_NEAR(plant.mass(), m1, 1e-9);
+  const double dv = isp * 9.80665 * std::log(m / m1);
+  EXPECT_NEAR(plant.state().velocity.x(), dv, 1e-9);
+  EXPECT_GT(plant.state().velocity.x() - 2 * f * 10.0 / m, 4e-5);
+}
+
+TEST(Propellant, AnEmptyTankEndsThrustAndCountsWhatWasLoaded) {
+  // 1 g of gas gives Isp g0 1e-3 = 0.637432 N s: 0.023883 s of two thrusters, then nothing.
+  Dynamics plant(with_gas(1e-3));
+  for (int k = 0; k < 10; ++k) {
+    plant.load(loads({{1, 1000}, {4, 1000}}));
+    plant.advance_ticks(cycle);
+  }
+  const double impulse = isp * 9.80665 * 1e-3;
+  EXPECT_NEAR(plant.total_impulse(), impulse, 1e-12);
+  EXPECT_EQ(plant.propellant_left(), 0.0);
+  EXPECT_NEAR(plant.mass(), m - 1e-3, 1e-12);
+  const double lasted = impulse / (2 * f);
+  ASSERT_TRUE(plant.tank_empty_at());
+  EXPECT_NEAR(*plant.tank_empty_at(), lasted, 1e-4);  // the tick it ran out in
+  // Two thrusters loaded for 1 s, all but the gas's 0.0239 s of each dry (to a tick).
+  EXPECT_NEAR(plant.dry_thruster_time(), 2 * (1.0 - lasted), 2e-4);
+  EXPECT_EQ(plant.firings(), 20);
+  // A channel loaded after that gives nothing.
+  const auto v = plant.state().velocity;
+  plant.load(loads({{13, 1000}}));
+  plant.advance_ticks(cycle);
+  EXPECT_EQ(plant.state().velocity, v);
+}
+
+TEST(Propellant, WithoutAModelTheMassStays) {
+  Dynamics plant(tom_b());
+  plant.load(loads({{1, 1000}}));
+  plant.advance_ticks(cycle);
+  EXPECT_EQ(plant.mass(), m);
+  EXPECT_EQ(plant.propellant_used(), 0.0);
+  EXPECT_TRUE(std::isinf(plant.propellant_left()));
+}
+
+// ---- the floor ----
+
+TEST(Floor, ReachingTheEdgeIsACollisionThatStopsTheBase) {
+  // Half the floor is 13.1064 m along x; the front corners are 0.7874 m ahead of the c.g.: at
+  // 0.1 m/s from x = 12 m the front touches at x = 12.319 m after 3.1886 s.
+  auto config = tom_b();
+  config.floor = Floor{};
+  BodyState start;
+  start.position = {12.0, 0.0};
+  start.velocity = {0.1, 0.0};
+  Dynamics plant(config, start);
+  plant.advance_ticks(40000);
+  ASSERT_TRUE(plant.collision());
+  const auto& hit = *plant.collision();
+  EXPECT_EQ(hit.edge, Edge::x_max);
+  EXPECT_STREQ(to_string(hit.edge), "+x");
+  EXPECT_EQ(hit.corner_name, "front left");
+  EXPECT_NEAR(hit.time, (13.1064 - 0.7874 - 12.0) / 0.1, 1e-4);
+  EXPECT_NEAR(hit.state.position.x(), 13.1064 - 0.7874, 2e-5);
+  EXPECT_GE(hit.corner.x(), 13.1064);
+  EXPECT_EQ(plant.state().velocity, Eigen::Vector2d::Zero());
+  // Nothing moves after it.
+  const double t = plant.time();
+  plant.advance_ticks(100);
+  EXPECT_EQ(plant.time(), t);
+}
+
+TEST(Floor, ATurnedBaseTouchesWithItsCorner) {
+  // Yawed 45 degrees: the corner at (0.7874, 0.8128) body sits at floor y = 0.7874 sin 45 +
+  // 0.8128 cos 45 = 1.13149 m from the c.g.; drifting along -y from y = -5 m.
+  auto config = tom_b();
+  config.floor = Floor{};
+  BodyState start;
+  start.position = {0.0, -5.0};
+  start.yaw = std::numbers::pi / 4;
+  start.velocity = {0.0, -0.5};
+  Dynamics plant(config, start);
+  plant.advance_ticks(50000);
+  ASSERT_TRUE(plant.collision());
+  EXPECT_EQ(plant.collision()->edge, Edge::y_min);
+  EXPECT_EQ(plant.collision()->corner_name, "rear right");
+  const double reach = (0.7874 + 0.8128) * std::sqrt(0.5);
+  EXPECT_NEAR(plant.collision()->state.position.y(), -6.7056 + reach, 6e-5);
+}
+
+TEST(Floor, StartingOverTheEdgeIsRefused) {
+  auto config = tom_b();
+  config.floor = Floor{};
+  BodyState start;
+  start.position = {12.5, 0.0};
+  EXPECT_THROW(Dynamics(config, start), std::invalid_argument);
+}
+
+TEST(Floor, ATiltAreaDriftsTheBaseOnlyInsideIt) {
+  // Tilt 0.002 m/s^2 along +y in x >= 1 m: a base at x = 2 m drifts, one at x = 0 does not.
+  auto config = tom_b();
+  config.tilt_areas = {TiltArea{{1.0, -5.0}, {10.0, 5.0}, {0.0, 0.002}}};
+  BodyState inside;
+  inside.position = {2.0, 0.0};
+  Dynamics drifting(config, inside);
+  drifting.advance_ticks(100000);  // 10 s: y = 0.002 * 100 / 2
+  EXPECT_NEAR(drifting.state().position.y(), 0.1, 1e-9);
+  Dynamics resting(config);
+  resting.advance_ticks(100000);
+  EXPECT_EQ(resting.state().position, Eigen::Vector2d::Zero());
+  // Friction larger than the tilt holds the base where it is, and its accelerometers feel the
+  // slope (the floor pushes back).
+  config.translational_friction = 0.005;
+  Dynamics held(config, inside);
+  const auto span = advance_sensed(held, 100000);
+  EXPECT_EQ(held.state().position, inside.position);
+  EXPECT_NEAR(span.body_acceleration.y(), -0.002, 1e-12);
+}
+
+// ---- what the sensors feel ----
+
+TEST(Sensed, TheAccelerometersFeelTheThrustAndNotTheTilt) {
+  auto config = tom_b();
+  config.floor_tilt = {0.003, 0.0};
+  BodyState start;
+  start.yaw = std::numbers::pi / 2;  // body x along floor y
+  Dynamics plant(config, start);
+  plant.load(loads({{1, 1000}, {4, 1000}}));
+  const auto span = advance_sensed(plant, 500);
+  EXPECT_TRUE(span.firing);
+  EXPECT_DOUBLE_EQ(span.seconds, 0.05);
+  EXPECT_NEAR(span.body_acceleration.x(), 2 * f / m, 1e-12);
+  EXPECT_NEAR(span.body_acceleration.y(), 0.0, 1e-12);
+  EXPECT_NEAR(plant.state().velocity.x(), 0.003 * 0.05, 1e-12);  // the tilt still moved it
+  plant.all_off();
+  const auto coasting = advance_sensed(plant, 500);
+  EXPECT_FALSE(coasting.firing);
+  EXPECT_NEAR(coasting.body_acceleration.norm(), 0.0, 1e-12);
+}
+
+TEST(Sensed, SpansCutACycleIntoNearEqualParts) {
+  std::int64_t sum = 0;
+  for (std::int64_t k = 0; k < 6; ++k) {
+    const auto n = span_ticks(1000, 6, k);
+    EXPECT_TRUE(n == 166 || n == 167);
+    sum += n;
+  }
+  EXPECT_EQ(sum, 1000);
+}
+
+TEST(Dynamics, FollowingACounterNodeFiresWhatItHolds) {
+  // The node's counts replace every channel, without counting firings.
+  Dynamics plant(tom_b());
+  plant.load(loads({{1, 1000}}));
+  plant.follow(loads({{4, 300}}));
+  plant.advance_ticks(cycle);
+  EXPECT_NEAR(plant.total_impulse(), f * 0.03, 1e-12);
+  EXPECT_EQ(plant.remaining(), CounterLoads{});
+  EXPECT_EQ(plant.firings(), 1);
+}
+
 // ---- the executive's device interfaces over the plant ----
 
 TEST(InProcessDevices, ReadingsAreTheTruthInTheConfigsRawUnits) {

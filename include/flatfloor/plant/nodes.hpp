@@ -94,6 +94,9 @@ class DownCounterNode final : public Node {
                   std::chrono::nanoseconds tick, std::chrono::nanoseconds sync_timeout = default_sync_timeout);
   const onboard::JetBuffer& remaining() const { return counts_; }
   bool thruster_on(std::size_t channel) const { return counts_.at(channel - 1) > 0; }
+  // Load records acted on since power-up: each loads one channel with a non-zero count, a
+  // thruster firing.
+  std::uint64_t loads() const { return loads_; }
   // Ignores every command from now on and acknowledges none (a read-back disagreement on purpose).
   void set_deaf(bool deaf) { deaf_ = deaf; }
   // A channel switches on by itself (a shorted driver, a flipped bit): its count is set with no
@@ -111,6 +114,7 @@ class DownCounterNode final : public Node {
   std::chrono::nanoseconds tick_;
   std::chrono::nanoseconds since_tick_{0};
   std::uint16_t accepted_ = 0;
+  std::uint64_t loads_ = 0;
   bool deaf_ = false;
 };
 

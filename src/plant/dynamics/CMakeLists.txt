@@ -5,4 +5,4 @@ flatfloor_library(flatfloor_plant_dynamics
   DEPS Eigen3::Eigen)
 flatfloor_library(flatfloor_plant_in_process
   SOURCES in_process_devices.cpp
-  DEPS flatfloor_plant_dynamics flatfloor_onboard)
+  DEPS flatfloor_plant_dynamics flatfloor_plant_sensors flatfloor_onboard)

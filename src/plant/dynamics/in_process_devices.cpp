@@ -1,8 +1,6 @@
 #include "flatfloor/plant/in_process_devices.hpp"
 
-#include <Eigen/Geometry>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 
 namespace flatfloor::plant {
@@ -18,8 +16,8 @@ bool any_zero(const std::array<double, 3>& scales) {
 }  // namespace
 
 InProcessDevices::InProcessDevices(Dynamics& plant, const onboard::VehicleConfig& calibration,
-                                   std::size_t inertial_samples)
-    : plant_(plant), calibration_(calibration), samples_(inertial_samples) {
+                                   std::size_t inertial_samples, Sensors* sensors)
+    : plant_(plant), calibration_(calibration), samples_(inertial_samples), sensors_(sensors) {
   const double ticks = calibration.major_cycle / plant.config().counter_tick;
   ticks_per_cycle_ = std::llround(ticks);
   if (ticks_per_cycle_ < 1 || std::abs(ticks - static_cast<double>(ticks_per_cycle_)) > 1e-6)
@@ -31,35 +29,49 @@ InProcessDevices::InProcessDevices(Dynamics& plant, const onboard::VehicleConfig
                                 "one per counter tick");
   if (any_zero(calibration.navcal) || any_zero(calibration.mtrpcl) || any_zero(calibration.snrc))
     throw std::invalid_argument("in-process devices: a calibration scale is zero");
-  // Until the first cycle has run, the sampler reports the base as it stands.
+  // Until the first cycle has run, the sampler reports the base as it stands, at rest.
   inertial_.last.count = samples_;
-  for (std::size_t k = 0; k < samples_; ++k)
-    record_sample(k, Eigen::Vector2d::Zero(), plant.state().yaw);
+  SensedSpan at_rest;
+  at_rest.yaw_rate = plant.state().yaw_rate;
+  for (std::size_t k = 0; k < samples_; ++k) record_sample(k, at_rest);
+  record_fix();
 }
 
-void InProcessDevices::record_sample(std::size_t k, const Eigen::Vector2d& floor_acceleration,
-                                     double yaw) {
+void InProcessDevices::record_sample(std::size_t k, const SensedSpan& span) {
+  if (sensors_ != nullptr) {
+    const auto r =
+        sensors_->sample_inertial(span.yaw_rate, span.body_acceleration, span.firing, span.seconds);
+    for (std::size_t channel = 0; channel < 3; ++channel)
+      inertial_.last.channel[channel][k] = r.raw[channel];
+    return;
+  }
   const auto& c = calibration_;
-  const Eigen::Vector2d body = Eigen::Rotation2Dd(-yaw) * floor_acceleration;
-  const double values[3] = {plant_.state().yaw_rate, body.x(), body.y()};
+  const double values[3] = {span.yaw_rate, span.body_acceleration.x(), span.body_acceleration.y()};
   for (std::size_t channel = 0; channel < 3; ++channel)
     inertial_.last.channel[channel][k] = (values[channel] - c.snrb[channel]) / c.snrc[channel];
 }
 
-void InProcessDevices::run_major_cycle() {
-  // Sample k closes the k-th of `samples_` near-equal spans of the cycle's ticks.
-  const auto n = static_cast<std::int64_t>(samples_);
-  for (std::int64_t k = 0; k < n; ++k) {
-    const auto chunk = (k + 1) * ticks_per_cycle_ / n - k * ticks_per_cycle_ / n;
-    const double seconds = static_cast<double>(chunk) * plant_.config().counter_tick;
-    const auto before = plant_.state();
-    plant_.advance_ticks(chunk);
-    const auto& after = plant_.state();
-    // An ideal accelerometer pair reads in the body frame; the heading halfway through the span.
-    const double turn = std::remainder(after.yaw - before.yaw, 2.0 * std::numbers::pi);
-    record_sample(static_cast<std::size_t>(k), (after.velocity - before.velocity) / seconds,
-                  before.yaw + turn / 2.0);
+void InProcessDevices::record_fix() {
+  const auto& s = plant_.state();
+  auto& fix = navigation_.last;
+  if (sensors_ != nullptr) {
+    const auto r = sensors_->sample_navigation(s.position, s.yaw);
+    fix = {static_cast<double>(r.raw[0]), static_cast<double>(r.raw[1]),
+           static_cast<double>(r.raw[2])};
+    return;
   }
+  const auto& c = calibration_;
+  fix.x = (s.position.x() - c.navoff[0]) / c.navcal[0];
+  fix.y = (s.position.y() - c.navoff[1]) / c.navcal[1];
+  fix.heading = (s.yaw - c.navoff[2]) / c.navcal[2];
+}
+
+void InProcessDevices::run_major_cycle() {
+  const auto n = static_cast<std::int64_t>(samples_);
+  for (std::int64_t k = 0; k < n; ++k)
+    record_sample(static_cast<std::size_t>(k),
+                  advance_sensed(plant_, span_ticks(ticks_per_cycle_, n, k)));
+  record_fix();
 }
 
 DeviceStatus InProcessDevices::Counters::load(const onboard::JetBuffer& counts) {
@@ -100,10 +112,7 @@ DeviceStatus InProcessDevices::Inertial::read(onboard::InertialSamples& samples)
 }
 
 DeviceStatus InProcessDevices::Navigation::read(onboard::NavigationFix& fix) {
-  const auto& s = plant_.state();
-  fix.x = (s.position.x() - c_.navoff[0]) / c_.navcal[0];
-  fix.y = (s.position.y() - c_.navoff[1]) / c_.navcal[1];
-  fix.heading = (s.yaw - c_.navoff[2]) / c_.navcal[2];
+  fix = last;
   return DeviceStatus::ok;
 }
 

@@ -115,6 +115,7 @@ bool DownCounterNode::on_command(std::uint32_t code, const can::Frame& f) {
       counts_[load.records[k].channel - 1] = load.records[k].count;
     accepted_ = static_cast<std::uint16_t>(accepted_ + load.size);
     counters_.accepted += load.size;
+    loads_ += load.size;
     return true;
   }
   if (code == function::rpdo2) {

@@ -1,0 +1,19 @@
+// flatfloor-plant: TOM-B on the flat floor behind its CAN device nodes, and in lockstep the
+// simulation's clock (docs/plant.md, docs/simulation.md).
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "flatfloor/plant/process.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"flatfloor-plant: TOM-B's dynamics, sensors and device nodes on a CAN bus"};
+  flatfloor::plant::ProcessOptions options;
+  flatfloor::plant::add_options(app, options);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return e.get_exit_code() == 0 ? app.exit(e) : (app.exit(e), flatfloor::plant::exit_usage);
+  }
+  return flatfloor::plant::run_plant(options, std::cerr);
+}

@@ -1,0 +1,184 @@
+#include "plant_run.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "flatfloor/drivers/protocol.hpp"
+
+namespace flatfloor::plant {
+
+namespace {
+
+namespace function = drivers::function;
+
+// What only the host sends: SYNC and the commands (RPDO1, RPDO2) to any node.
+bool from_host(const can::Frame& f) {
+  if (f.error || f.extended || f.remote) return false;
+  const auto code = f.id & function::mask;
+  return f.id == function::sync || code == function::rpdo1 || code == function::rpdo2;
+}
+
+std::int64_t ticks_per_cycle(std::chrono::nanoseconds period, std::int64_t tick_ns) {
+  if (tick_ns <= 0 || period.count() <= 0 || period.count() % tick_ns != 0)
+    throw std::invalid_argument("the period (" + std::to_string(period.count()) +
+                                " ns) must be a positive whole number of counter ticks (" +
+                                std::to_string(tick_ns) + " ns)");
+  return period.count() / tick_ns;
+}
+
+EventCode event_of(FaultKind kind) {
+  switch (kind) {
+    case FaultKind::dac_dies: return EventCode::dac_dies;
+    case FaultKind::nav_lost: return EventCode::nav_lost;
+    case FaultKind::counters_dead: return EventCode::counters_dead;
+  }
+  return EventCode::dac_dies;
+}
+
+}  // namespace
+
+PlantRun::PlantRun(const PlantSettings& settings, const std::string& bus,
+                   std::chrono::nanoseconds period, std::vector<FaultSpec> faults,
+                   const std::string& log, std::int64_t log_base_ns)
+    : settings_(settings),
+      dynamics_(settings.body, settings.initial),
+      sensors_(settings.sensors),
+      nodes_(bus, settings, period),
+      log_(log),
+      log_base_ns_(log_base_ns),
+      tick_ns_(std::llround(settings.body.counter_tick * 1e9)),
+      ticks_per_cycle_(ticks_per_cycle(period, tick_ns_)),
+      samples_(settings.inertial_samples),
+      faults_(std::move(faults)),
+      applied_(faults_.size(), false) {
+  if (samples_ > ticks_per_cycle_)
+    throw std::invalid_argument("the period has fewer counter ticks than inertial samples");
+  if (std::abs(settings.body.counter_tick * 1e9 - static_cast<double>(tick_ns_)) > 1e-3)
+    throw std::invalid_argument("the counter tick must be a whole number of nanoseconds");
+  motors_ = dynamics_.motors().position;
+  // The first SYNC finds the base as it starts.
+  const auto& s = dynamics_.state();
+  const auto fix = sensors_.sample_navigation(s.position, s.yaw);
+  nodes_.navigation().set_fix(fix.raw[0], fix.raw[1], fix.raw[2]);
+  log_.state(log_base_ns_, dynamics_, motors_);
+  log_.navigation(log_base_ns_, fix);
+  serve(0);
+}
+
+void PlantRun::serve(std::int64_t t_ns) {
+  nodes_.serve([&](const can::Frame& f) {
+    ++frames_;
+    if (from_host(f)) ++host_frames_;
+    log_.frame(log_base_ns_ + t_ns, f);
+  });
+}
+
+void PlantRun::apply_faults() {
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    if (applied_[i] || now_ns_ < std::llround(faults_[i].time * 1e9)) continue;
+    applied_[i] = true;
+    switch (faults_[i].kind) {
+      case FaultKind::dac_dies:
+        dacs_dead_ = true;
+        nodes_.dacs().set_alive(false);
+        break;
+      case FaultKind::counters_dead:
+        counters_dead_ = true;
+        nodes_.counters().set_alive(false);
+        break;
+      case FaultKind::nav_lost:
+        nav_lost_ = true;
+        nodes_.navigation().lose_fix();
+        break;
+    }
+    log_.event(log_base_ns_ + now_ns_, event_of(faults_[i].kind), faults_[i].time);
+  }
+}
+
+void PlantRun::log_actuators(bool cycle_start) {
+  const auto loads = nodes_.counters().loads();
+  if (cycle_start || loads != loads_logged_) {
+    log_.counters(log_base_ns_ + now_ns_, loads - loads_logged_, nodes_.counters().remaining());
+    loads_logged_ = loads;
+  }
+  const auto& dacs = nodes_.dacs().output();
+  if (!dacs_logged_ || *dacs_logged_ != dacs) {
+    log_.dacs(log_base_ns_ + now_ns_, dacs);
+    dacs_logged_ = dacs;
+  }
+}
+
+void PlantRun::note_saturation(const std::array<bool, 3>& saturated, std::size_t first) {
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (saturated[k] && !saturated_[first + k])
+      log_.event(log_base_ns_ + now_ns_, EventCode::saturation, static_cast<double>(first + k));
+    saturated_[first + k] = saturated[k];
+  }
+}
+
+bool PlantRun::step_span() {
+  apply_faults();
+  log_actuators(span_ == 0);
+  // The thrusters fire what the counter node holds and count down with it; a dead board's
+  // drivers are de-energised.
+  dynamics_.follow(counters_dead_ ? CounterLoads{} : nodes_.counters().remaining());
+  dynamics_.set_dacs(dacs_dead_ ? DacLoads{} : nodes_.dacs().output());
+
+  const auto ticks = span_ticks(ticks_per_cycle_, samples_, span_);
+  const auto before = dynamics_.motors().position;
+  const auto sensed = advance_sensed(dynamics_, ticks);
+  const auto& after = dynamics_.motors().position;
+  for (std::size_t m = 0; m < motor_count; ++m)
+    motors_[m] += settings_.body.motors[m].continuous
+                      ? std::remainder(after[m] - before[m], 2.0 * std::numbers::pi)
+                      : after[m] - before[m];
+  now_ns_ += ticks * tick_ns_;
+
+  const auto reading =
+      sensors_.sample_inertial(sensed.yaw_rate, sensed.body_acceleration, sensed.firing, sensed.seconds);
+  nodes_.inertial().add_sample(reading.raw);
+  log_.inertial(log_base_ns_ + now_ns_, reading, sensed.firing);
+  note_saturation(reading.saturated, 0);
+  nodes_.advance(std::chrono::nanoseconds(ticks * tick_ns_));
+
+  if (dynamics_.tank_empty_at() && !tank_reported_) {
+    tank_reported_ = true;
+    log_.event(log_base_ns_ + now_ns_, EventCode::tank_empty, dynamics_.propellant_used());
+  }
+  if (dynamics_.collision() && !collision_reported_) {
+    collision_reported_ = true;
+    log_.event(log_base_ns_ + std::llround(dynamics_.collision()->time * 1e9), EventCode::collision,
+               static_cast<double>(static_cast<int>(dynamics_.collision()->edge)));
+  }
+
+  if (++span_ < samples_) return false;
+  span_ = 0;
+  ++cycles_;
+  // What the next SYNC reads.
+  std::array<std::int64_t, motor_count> counts{};
+  for (std::size_t m = 0; m < motor_count; ++m)
+    counts[m] = std::llround((motors_[m] - settings_.resolvers.offset[m]) / settings_.resolvers.scale[m]);
+  nodes_.resolvers().set_position(counts);
+  const auto& s = dynamics_.state();
+  auto fix = sensors_.sample_navigation(s.position, s.yaw);
+  note_saturation(fix.saturated, 3);
+  if (nav_lost_) {
+    nodes_.navigation().lose_fix();
+    fix.raw[0] = drivers::no_fix;
+  } else {
+    nodes_.navigation().set_fix(fix.raw[0], fix.raw[1], fix.raw[2]);
+  }
+  log_.navigation(log_base_ns_ + now_ns_, fix);
+  log_.state(log_base_ns_ + now_ns_, dynamics_, motors_);
+  serve(now_ns_);
+  log_.flush();
+  return true;
+}
+
+void PlantRun::integrate_cycle() {
+  while (!step_span()) {
+  }
+}
+
+}  // namespace flatfloor::plant

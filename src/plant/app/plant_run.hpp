@@ -1,0 +1,89 @@
+#pragma once
+// One run of the plant, whatever drives its clock: the dynamics, the sensors, the device nodes
+// and the log, advanced a sample span at a time (a major cycle is inertial_samples spans). The
+// lockstep and real-time loops (process.cpp) decide when.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "flatfloor/plant/dynamics.hpp"
+#include "flatfloor/plant/process.hpp"
+#include "flatfloor/plant/sensors.hpp"
+#include "flatfloor/plant/settings.hpp"
+#include "node_set.hpp"
+#include "run_log.hpp"
+
+namespace flatfloor::plant {
+
+class PlantRun {
+ public:
+  // Throws std::invalid_argument if the period is not a whole number of counter ticks, or has
+  // fewer ticks than inertial samples. `log_base_ns` is added to every logged time (0 in
+  // lockstep, the start on CLOCK_MONOTONIC in real time).
+  PlantRun(const PlantSettings& settings, const std::string& bus, std::chrono::nanoseconds period,
+           std::vector<FaultSpec> faults, const std::string& log, std::int64_t log_base_ns);
+
+  // The host's frames and the nodes' answers: what is waiting is handled, and logged at `t_ns`
+  // (simulation time, before the base is added).
+  void serve(std::int64_t t_ns);
+  void wait(int fd, std::chrono::milliseconds timeout) { nodes_.wait(fd, timeout); }
+  // Frames the monitor has seen from the host (SYNC and the commands to nodes).
+  std::uint64_t host_frames() const { return host_frames_; }
+
+  // The faults due by now come into force.
+  void apply_faults();
+  // Integrates the next sample span; true when it closed a major cycle (the resolvers and the
+  // navigation fix then read the base for the next SYNC).
+  bool step_span();
+  void integrate_cycle();
+
+  std::int64_t now_ns() const { return now_ns_; }  // simulation time
+  std::int64_t next_span_ns() const {
+    return span_ticks(ticks_per_cycle_, samples_, span_) * tick_ns_;
+  }
+  std::uint64_t cycles() const { return cycles_; }
+  const Dynamics& dynamics() const { return dynamics_; }
+  std::uint64_t firings() const { return nodes_.counters().loads(); }
+  std::uint64_t saturations() const { return sensors_.saturations(); }
+  std::uint64_t frames() const { return frames_; }
+  const std::array<double, motor_count>& motor_positions() const { return motors_; }
+  const std::vector<FaultSpec>& faults() const { return faults_; }
+  void flush() { log_.flush(); }
+
+ private:
+  void log_actuators(bool cycle_start);
+  void note_saturation(const std::array<bool, 3>& saturated, std::size_t first_channel);
+
+  PlantSettings settings_;
+  Dynamics dynamics_;
+  Sensors sensors_;
+  NodeSet nodes_;
+  RunLog log_;
+  std::int64_t log_base_ns_;
+  std::int64_t tick_ns_;
+  std::int64_t ticks_per_cycle_;
+  std::int64_t samples_;
+  std::vector<FaultSpec> faults_;
+  std::vector<bool> applied_;
+  bool dacs_dead_ = false;
+  bool counters_dead_ = false;
+  bool nav_lost_ = false;
+
+  std::int64_t now_ns_ = 0;
+  std::int64_t span_ = 0;  // the next span of the current cycle
+  std::uint64_t cycles_ = 0;
+  std::uint64_t host_frames_ = 0;
+  std::uint64_t frames_ = 0;
+  std::uint64_t loads_logged_ = 0;
+  std::optional<DacLoads> dacs_logged_;
+  std::array<bool, 6> saturated_{};  // gyro, accel x, accel y, nav x, nav y, heading
+  bool tank_reported_ = false;
+  bool collision_reported_ = false;
+  // The motors' positions without roll's wrap: the resolvers read the shaft, which turns on.
+  std::array<double, motor_count> motors_{};
+};
+
+}  // namespace flatfloor::plant
