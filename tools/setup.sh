@@ -8,7 +8,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build
   libeigen3-dev libcli11-dev libtomlplusplus-dev libfmt-dev
-  libceres-dev
+  libceres-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
   qemu-system-x86 busybox-static can-utils kmod cpio xz-utils iproute2 python3 python3-matplotlib

@@ -1,0 +1,17 @@
+# The scenario launcher (docs/scenarios.md): scenario files, the processes of a run and their
+# supervision, the summary from the run's logs; `flatfloor` is its thin main. Off the hardware
+# path: nothing on the vehicle links it.
+find_package(nlohmann_json 3 REQUIRED)
+flatfloor_library(flatfloor_launcher
+  SOURCES
+    launcher.cpp
+    process_group.cpp
+    scenario.cpp
+    summary.cpp
+  DEPS flatfloor_config flatfloor_log)
+target_link_libraries(flatfloor_launcher PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+
+flatfloor_executable(flatfloor SOURCES main.cpp DEPS flatfloor_launcher CLI11::CLI11 fmt::fmt)
+# The plot tool is the source tree's: the launcher runs it with python3 from there.
+target_compile_definitions(flatfloor PRIVATE
+  FLATFLOOR_PLOT_TOOL="${PROJECT_SOURCE_DIR}/tools/plot_run.py")

@@ -1,0 +1,116 @@
+// flatfloor: the closed loop's launcher (docs/scenarios.md).
+//   run SCENARIO [--summary-json FILE] [--out DIR] [--bus SPEC] [--no-plots]
+//   log csv LOG DIR
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "flatfloor/config/error.hpp"
+#include "flatfloor/log/log.hpp"
+#include "flatfloor/sim/launcher.hpp"
+#include "flatfloor/sim/scenario.hpp"
+
+namespace fs = std::filesystem;
+namespace sim = flatfloor::sim;
+
+namespace {
+
+constexpr int exit_failed = 1;
+constexpr int exit_bad_input = 2;
+constexpr int exit_interrupted = 130;  // 128 + SIGINT, as a shell reports it
+
+int run(const std::string& scenario_file, const std::string& summary_json, const std::string& out,
+        const std::string& bus, bool plots) {
+  sim::Scenario scenario;
+  try {
+    scenario = sim::load_scenario(scenario_file);
+  } catch (const flatfloor::config::ConfigError& e) {
+    std::cerr << "flatfloor run: " << e.what() << '\n';
+    return exit_bad_input;
+  }
+  if (!bus.empty() && !sim::valid_bus(bus)) {
+    std::cerr << "flatfloor run: --bus " << bus
+              << ": expected udp, udp:GROUP:PORT or a CAN interface name such as vcan0\n";
+    return exit_bad_input;
+  }
+  sim::LaunchOptions options;
+  options.run_dir = out;
+  options.bus = bus;
+  // build/bin/flatfloor finds build/bin/flatfloor-plant and the others beside itself.
+  options.bin_dir = fs::read_symlink("/proc/self/exe").parent_path();
+  options.plot_tool = FLATFLOOR_PLOT_TOOL;
+  options.plots = plots;
+
+  sim::RunReport report;
+  try {
+    report = sim::run_scenario(scenario, options, std::cerr);
+  } catch (const std::exception& e) {
+    std::cerr << "flatfloor run: " << e.what() << '\n';
+    return exit_bad_input;
+  }
+  std::cout << sim::format_summary(report.summary);
+  for (const auto& w : report.warnings) std::cerr << "flatfloor run: warning: " << w << '\n';
+  if (!summary_json.empty()) {
+    std::ofstream json(summary_json);
+    json << sim::summary_json(report.summary);
+    if (!json.flush()) {
+      std::cerr << "flatfloor run: " << summary_json << ": cannot write the summary\n";
+      return exit_failed;
+    }
+  }
+  std::cout << fmt::format("run folder: {} (logs, csv/, plots/)\n", report.run_dir.string());
+  if (report.summary.outcome == sim::Outcome::interrupted) return exit_interrupted;
+  return report.summary.passed() ? 0 : exit_failed;
+}
+
+int log_csv(const std::string& log, const std::string& dir) {
+  try {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    std::string warning;
+    for (const auto& file : flatfloor::log::write_csvs(log, dir, warning)) std::cout << file << '\n';
+    if (!warning.empty()) std::cerr << "flatfloor log csv: warning: " << log << ": " << warning << '\n';
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "flatfloor log csv: " << e.what() << '\n';
+    return exit_failed;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flatfloor: run a closed-loop scenario; convert run logs"};
+  app.require_subcommand(1);
+
+  std::string scenario, summary_json, out, bus;
+  bool no_plots = false;
+  auto* run_cmd = app.add_subcommand("run", "run a scenario (config/scenarios/*.toml)");
+  run_cmd->add_option("SCENARIO", scenario, "the scenario file")->required();
+  run_cmd->add_option("--summary-json", summary_json, "also write the summary's figures as JSON");
+  run_cmd->add_option("--out", out, "the run folder (default: out/<scenario name>)");
+  run_cmd->add_option("--bus", bus, "the CAN bus instead of the scenario's: udp, udp:GROUP:PORT "
+                                    "or an interface such as vcan0");
+  run_cmd->add_flag("--no-plots", no_plots, "skip tools/plot_run.py");
+
+  std::string log_file, csv_dir;
+  auto* log_cmd = app.add_subcommand("log", "run logs");
+  log_cmd->require_subcommand(1);
+  auto* csv_cmd = log_cmd->add_subcommand("csv", "one CSV per stream of LOG, into DIR");
+  csv_cmd->add_option("LOG", log_file, "a .fflog file")->required();
+  csv_cmd->add_option("DIR", csv_dir, "the folder for the CSV files")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11's own exit for --help is 0; every other parse error is bad input.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : exit_bad_input;
+  }
+  if (run_cmd->parsed()) return run(scenario, summary_json, out, bus, !no_plots);
+  return log_csv(log_file, csv_dir);
+}

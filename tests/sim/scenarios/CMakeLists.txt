@@ -1,0 +1,23 @@
+# The launcher: scenario files, the summary on synthetic logs, and the processes' wiring against
+# stand-in scripts (unit); whole scenarios with the real programs (label scenario; over vcan0 in
+# the rig, label vcan).
+foreach(part scenario summary launcher)
+  flatfloor_test(test_${part} SOURCES test_${part}.cpp
+                 DEPS flatfloor_launcher flatfloor_log GTest::gmock LABELS unit)
+endforeach()
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(test_summary PRIVATE nlohmann_json::nlohmann_json)
+# The command line as a person types it.
+flatfloor_test(test_cli SOURCES test_cli.cpp
+               DEPS flatfloor_log nlohmann_json::nlohmann_json GTest::gmock LABELS unit)
+add_dependencies(test_cli flatfloor)
+
+# Whole runs need every program of the loop built beside the launcher.
+set(loop_programs flatfloor flatfloor-mainframe flatfloor-link-emu flatfloor-onboard flatfloor-plant)
+flatfloor_test(test_scenario_runs SOURCES test_scenario_runs.cpp DEPS nlohmann_json::nlohmann_json
+               LABELS scenario)
+# The hold over kernel CAN: only inside the vcan rig.
+flatfloor_test(test_scenario_vcan SOURCES test_scenario_vcan.cpp DEPS nlohmann_json::nlohmann_json
+               LABELS vcan)
+add_dependencies(test_scenario_runs ${loop_programs})
+add_dependencies(test_scenario_vcan ${loop_programs})

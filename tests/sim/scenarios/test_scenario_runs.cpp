@@ -1,0 +1,147 @@
+// The shipped scenarios with the real programs, in lockstep over the userspace bus: each one's
+// summary JSON holds the figures the issue asks for (docs/scenarios.md).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "run_flatfloor.hpp"
+#include "temp_dir.hpp"
+
+namespace flatfloor::sim {
+namespace {
+
+using testing::expect_all_passed;
+using testing::run_flatfloor;
+
+class Scenarios : public tests::TempDirTest {
+ protected:
+  Scenarios() : TempDirTest("flatfloor-scenario-runs") {}
+};
+
+TEST_F(Scenarios, HoldSettlesAndHoldsThroughTheDelayedLink) {
+  const auto run = run_flatfloor("hold", dir_);
+  expect_all_passed(run, dir_);
+  const auto& s = run.summary;
+  EXPECT_EQ(s["outcome"], "complete");
+  EXPECT_DOUBLE_EQ(s["simulated_s"].get<double>(), 100.0);
+  // The command reaches TOM-B 0.5 s after it is sent: nothing settles before that.
+  EXPECT_GT(s["settling_time_s"].get<double>(), 0.5);
+  EXPECT_LE(s["settling_time_s"].get<double>(), 40.0);
+  EXPECT_LE(s["worst_after_settling"]["position_m"].get<double>(), 0.005);
+  EXPECT_LE(s["worst_after_settling"]["yaw_deg"].get<double>(), 0.5);
+  EXPECT_LE(s["final_error"]["position_m"].get<double>(), 0.005);
+  EXPECT_GT(s["firings"].get<int>(), 0);
+  EXPECT_GT(s["propellant_used_kg"].get<double>(), 0.0);
+  EXPECT_LT(s["propellant_used_kg"].get<double>(), 136.4) << "the tank holds 136.4 kg";
+  EXPECT_TRUE(s["notes"].empty()) << s["notes"];
+  // The run folder: the logs as CSV, the emulator's config, each process's stderr.
+  for (const char* f : {"csv/plant.state.csv", "csv/mainframe.command.csv", "link-emu.toml",
+                        "vehicle.toml", "plant.stderr", "launch.txt"})
+    EXPECT_TRUE(std::filesystem::exists(run.out / f)) << f;
+}
+
+// Column `name` of a CSV written by `flatfloor log csv` ("name [unit]" headers), with its times.
+std::vector<std::pair<double, double>> csv_column(const std::filesystem::path& file,
+                                                  const std::string& name) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  std::size_t column = 0;
+  bool found = false;
+  for (std::size_t at = 0, i = 0; at <= line.size(); ++i) {
+    const auto end = std::min(line.find(',', at), line.size());
+    const auto header = line.substr(at, end - at);
+    if (header == name || header.rfind(name + " [", 0) == 0) {
+      column = i;
+      found = true;
+    }
+    at = end + 1;
+  }
+  EXPECT_TRUE(found) << file << " has no column " << name;
+  std::vector<std::pair<double, double>> values;
+  while (found && std::getline(in, line)) {
+    std::vector<std::string> fields;
+    for (std::size_t at = 0; at <= line.size();) {
+      const auto end = std::min(line.find(',', at), line.size());
+      fields.push_back(line.substr(at, end - at));
+      at = end + 1;
+    }
+    values.emplace_back(std::stod(fields.at(0)), std::stod(fields.at(column)));
+  }
+  return values;
+}
+
+TEST_F(Scenarios, LinkCutHoldsSafelyAndRecoversWithoutAJump) {
+  const auto run = run_flatfloor("link-cut", dir_);
+  expect_all_passed(run, dir_);
+  EXPECT_LE(run.summary["largest_jump_m"].get<double>(), 0.01);
+  EXPECT_LE(run.summary["settling_time_s"].get<double>(), 50.0) << "settled before the cut";
+  // The emulator cut frames both ways, and TOM-B's first telemetry after the cut reports the
+  // safe hold of its link watchdog (HoldCause 2), which the next commands clear.
+  const auto counters = nlohmann::json::parse(tests::read_text(run.out / "emu.stdout"));
+  EXPECT_GT(counters["uplink"]["cut"].get<int>(), 0);
+  EXPECT_GT(counters["downlink"]["cut"].get<int>(), 0);
+  const auto hold = csv_column(run.out / "csv" / "mainframe.telemetry.csv", "hold");
+  const auto first_after = std::find_if(hold.begin(), hold.end(),
+                                        [](const auto& h) { return h.first >= 52.0; });
+  ASSERT_NE(first_after, hold.end());
+  EXPECT_EQ(first_after->second, 2.0) << "at " << first_after->first << " s";
+  EXPECT_EQ(hold.back().second, 0.0) << "the hold ends when commands come again";
+}
+
+TEST_F(Scenarios, DacDiesAbortsWithMinus99AndEveryThrusterOff) {
+  const auto run = run_flatfloor("dac-dies", dir_);
+  expect_all_passed(run, dir_);
+  const auto& s = run.summary;
+  EXPECT_EQ(s["outcome"], "abort");
+  EXPECT_GT(s["abort_telemetry_s"].get<double>(), 10.0) << "after the fault at 10 s";
+  EXPECT_LE(s["thrusters_off_after_abort_s"].get<double>(), 0.1);
+  EXPECT_LT(s["simulated_s"].get<double>(), 12.0) << "the run ends at the abort";
+}
+
+TEST_F(Scenarios, BitErrorsDoNotBreakTheHold) {
+  const auto run = run_flatfloor("ber", dir_);
+  expect_all_passed(run, dir_);
+  // The emulator really damaged frames: its counters, printed at exit.
+  const auto counters = tests::read_text(run.out / "emu.stdout");
+  EXPECT_EQ(counters.find("\"corrupted\": 0,"), std::string::npos) << counters;
+}
+
+TEST_F(Scenarios, CollisionStopsTheRunAndSaysWhere) {
+  const auto run = run_flatfloor("collision", dir_);
+  expect_all_passed(run, dir_);
+  const auto& c = run.summary["collision"];
+  ASSERT_TRUE(c.is_object());
+  // The +x edge is at 13.106 m; TOM-B's corner reaches it with its centre 0.787 m short.
+  EXPECT_NEAR(c["x_m"].get<double>(), 13.1064 - 0.7874, 0.05);
+  EXPECT_LT(run.summary["simulated_s"].get<double>(), 300.0) << "stopped before the duration";
+}
+
+TEST_F(Scenarios, PitchIsTracked) {
+  const auto run = run_flatfloor("pitch", dir_);
+  expect_all_passed(run, dir_);
+  const auto& t = run.summary["tracking"];
+  EXPECT_GT(t["samples"].get<int>(), 200);
+  EXPECT_LE(t["rms_position_m"].get<double>(), 0.02);
+}
+
+TEST_F(Scenarios, YawTranslateIsTracked) {
+  const auto run = run_flatfloor("yaw-translate", dir_);
+  expect_all_passed(run, dir_);
+  EXPECT_LE(run.summary["tracking"]["rms_position_m"].get<double>(), 2.0);
+}
+
+TEST_F(Scenarios, LockstepIsDeterministic) {
+  const auto first = run_flatfloor("pitch", dir_ / "a");
+  const auto second = run_flatfloor("pitch", dir_ / "b");
+  for (const char* key : {"firings", "propellant_used_kg", "tracking", "final_error"})
+    EXPECT_EQ(first.summary[key], second.summary[key]) << key;
+}
+
+}  // namespace
+}  // namespace flatfloor::sim
