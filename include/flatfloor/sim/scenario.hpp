@@ -83,6 +83,8 @@ struct PassCriteria {
   std::optional<double> max_rms_yaw;      // rad (max_rms_yaw_deg)
   std::optional<double> max_position_error;  // m: worst tracking error from track_from
   std::optional<double> max_yaw_error;       // rad (max_yaw_error_deg)
+  std::optional<double> max_rms_pitch;       // rad (max_rms_pitch_deg)
+  std::optional<double> max_pitch_error;     // rad (max_pitch_error_deg)
   double track_from = 0.0;                   // s
   std::optional<double> thrusters_off_within;  // s after the abort: every thruster off
   std::optional<double> no_jump;  // m: largest move away from where the base was as the first

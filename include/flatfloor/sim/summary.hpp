@@ -43,6 +43,7 @@ struct RunRecord {
 struct Errors {
   double position = 0.0;  // m, distance from the commanded x, y
   double yaw = 0.0;       // rad, |commanded yaw - yaw| wrapped into [0, pi]
+  double pitch = 0.0;     // rad, |commanded pitch - the pitch drive's angle| (Table 2-5's axis)
 };
 
 struct Tracking {
@@ -50,6 +51,8 @@ struct Tracking {
   double max_position = 0.0;  // m
   double rms_yaw = 0.0;       // rad
   double max_yaw = 0.0;       // rad
+  double rms_pitch = 0.0;     // rad
+  double max_pitch = 0.0;     // rad
   std::size_t samples = 0;
 };
 

@@ -310,6 +310,8 @@ void read_pass(Table& root, Scenario& s) {
   c.max_rms_yaw = deg(t.number("max_rms_yaw_deg", config::positive));
   c.max_position_error = t.number("max_position_error", config::positive);
   c.max_yaw_error = deg(t.number("max_yaw_error_deg", config::positive));
+  c.max_rms_pitch = deg(t.number("max_rms_pitch_deg", config::positive));
+  c.max_pitch_error = deg(t.number("max_pitch_error_deg", config::positive));
   c.track_from = t.number("track_from", config::non_negative).value_or(0.0);
   c.thrusters_off_within = t.number("thrusters_off_within", config::positive);
   c.no_jump = t.number("no_jump", config::positive);

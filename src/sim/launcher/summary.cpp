@@ -143,7 +143,8 @@ void compute_errors(const Scenario& scenario, const Series& state, const Series&
     const auto& c = command.at(state.t[i]);
     const auto& v = state.values[i];
     errors.push_back(
-        {state.t[i], Errors{std::hypot(c[0] - v[0], c[1] - v[1]), wrap(c[2] - v[2])}});
+        {state.t[i], Errors{std::hypot(c[0] - v[0], c[1] - v[1]), wrap(c[2] - v[2]),
+                            std::abs(c[3] - v[3])}});
   }
   if (errors.empty()) return;
   s.final_error = errors.back().e;
@@ -167,6 +168,7 @@ void compute_errors(const Scenario& scenario, const Series& state, const Series&
   Tracking tracking;
   double sum_position = 0.0;
   double sum_yaw = 0.0;
+  double sum_pitch = 0.0;
   for (const auto& [t, e] : errors) {
     if (t < pass.track_from) continue;
     ++tracking.samples;
@@ -174,10 +176,13 @@ void compute_errors(const Scenario& scenario, const Series& state, const Series&
     sum_yaw += e.yaw * e.yaw;
     tracking.max_position = std::max(tracking.max_position, e.position);
     tracking.max_yaw = std::max(tracking.max_yaw, e.yaw);
+    sum_pitch += e.pitch * e.pitch;
+    tracking.max_pitch = std::max(tracking.max_pitch, e.pitch);
   }
   if (tracking.samples > 0) {
     tracking.rms_position = std::sqrt(sum_position / static_cast<double>(tracking.samples));
     tracking.rms_yaw = std::sqrt(sum_yaw / static_cast<double>(tracking.samples));
+    tracking.rms_pitch = std::sqrt(sum_pitch / static_cast<double>(tracking.samples));
     s.tracking = tracking;
   }
 }
@@ -309,6 +314,8 @@ void judge(const Scenario& scenario, Summary& s) {
   add_limit(s, "max_rms_yaw_deg", c.max_rms_yaw, pick(&Tracking::rms_yaw), true);
   add_limit(s, "max_position_error", c.max_position_error, pick(&Tracking::max_position), false);
   add_limit(s, "max_yaw_error_deg", c.max_yaw_error, pick(&Tracking::max_yaw), true);
+  add_limit(s, "max_rms_pitch_deg", c.max_rms_pitch, pick(&Tracking::rms_pitch), true);
+  add_limit(s, "max_pitch_error_deg", c.max_pitch_error, pick(&Tracking::max_pitch), true);
   if (c.thrusters_off_within)
     add(s, "thrusters_off_within",
         fmt::format("<= {:.3f} s after the abort", *c.thrusters_off_within),
@@ -357,9 +364,10 @@ Summary summarize(const Scenario& scenario, const RunRecord& run) {
   s.cpu_seconds = run.cpu_seconds;
 
   const auto origin = run.time_origin_ns;
-  const auto state = read_series(run.plant_log, state_stream, {"x", "y", "yaw"}, origin, s.notes);
+  const auto state =
+      read_series(run.plant_log, state_stream, {"x", "y", "yaw", "pitch"}, origin, s.notes);
   const auto commands =
-      read_series(run.mainframe_log, command_stream, {"x", "y", "yaw"}, origin, s.notes);
+      read_series(run.mainframe_log, command_stream, {"x", "y", "yaw", "pitch"}, origin, s.notes);
   if (state) {
     s.state_samples = state->size();
     if (state->size() > 0) s.simulated_seconds = state->t.back();
@@ -424,6 +432,9 @@ std::string format_summary(const Summary& s) {
          fmt::format("{} / {} , {} / {}", metres(s.tracking->rms_position),
                      metres(s.tracking->max_position), degrees(s.tracking->rms_yaw),
                      degrees(s.tracking->max_yaw)));
+  if (s.tracking)
+    line("pitch tracking RMS / max",
+         fmt::format("{} / {}", degrees(s.tracking->rms_pitch), degrees(s.tracking->max_pitch)));
   line("firings", fmt::format("{}", s.firings));
   line("propellant used", s.propellant_used ? fmt::format("{:.4f} kg", *s.propellant_used) : "n/a");
   if (s.collision)
@@ -463,6 +474,8 @@ std::string summary_json(const Summary& s) {
                      {"max_position_m", s.tracking->max_position},
                      {"rms_yaw_deg", s.tracking->rms_yaw / degree},
                      {"max_yaw_deg", s.tracking->max_yaw / degree},
+                     {"rms_pitch_deg", s.tracking->rms_pitch / degree},
+                     {"max_pitch_deg", s.tracking->max_pitch / degree},
                      {"samples", s.tracking->samples}};
   else
     j["tracking"] = nullptr;

@@ -26,7 +26,7 @@ constexpr double degree = std::numbers::pi / 180.0;
 std::int64_t ns(double t) { return std::llround(t * 1e9); }
 
 struct StateRow {
-  double t, x, y, yaw;
+  double t, x, y, yaw, pitch = 0.0;
 };
 struct CounterRow {
   double t, loaded, on;
@@ -84,22 +84,23 @@ class Summaries : public tests::TempDirTest {
   void write_plant(const std::vector<StateRow>& rows, const std::vector<CounterRow>& fired) {
     log::Writer w(run_.plant_log.string(), "test");
     const auto state = w.declare({"plant.state", {{"x", "m"}, {"y", "m"}, {"yaw", "rad"},
-                                                  {"vx", "m/s"}}});
+                                                  {"vx", "m/s"}, {"pitch", "rad"}}});
     const auto count = w.declare({"plant.counters", {{"loaded", "count"}, {"on", "count"}}});
-    for (const auto& r : rows) w.write(state, ns(r.t), std::vector<double>{r.x, r.y, r.yaw, 0.0});
+    for (const auto& r : rows)
+      w.write(state, ns(r.t), std::vector<double>{r.x, r.y, r.yaw, 0.0, r.pitch});
     for (const auto& c : fired) w.write(count, ns(c.t), std::vector<double>{c.loaded, c.on});
   }
 
-  // Commands (t, x, yaw) and telemetry flags (t, flag).
+  // Commands (t, x, yaw) and telemetry flags (t, flag); every command pitched `pitch`.
   void write_mainframe(const std::vector<std::array<double, 3>>& commands,
-                       const std::vector<std::array<double, 2>>& flags = {}) {
+                       const std::vector<std::array<double, 2>>& flags = {}, double pitch = 0.0) {
     log::Writer w(run_.mainframe_log.string(), "test");
     const auto command = w.declare({"mainframe.command", {{"yaw", "rad"}, {"x", "m"}, {"y", "m"},
                                                           {"z", "m"}, {"pitch", "rad"},
                                                           {"roll", "rad"}, {"mode", ""}}});
     const auto telemetry = w.declare({"mainframe.telemetry", {{"x", "m"}, {"flag", ""}}});
     for (const auto& [t, x, yaw] : commands)
-      w.write(command, ns(t), std::vector<double>{yaw, x, 0, 0, 0, 0, 1});
+      w.write(command, ns(t), std::vector<double>{yaw, x, 0, 0, pitch, 0, 1});
     for (const auto& [t, flag] : flags)
       w.write(telemetry, ns(t), std::vector<double>{0.0, flag});
   }
@@ -207,6 +208,23 @@ TEST_F(Summaries, CriteriaPassAndFail) {
   EXPECT_FALSE(criterion(s, "max_yaw_error_deg").passed);
   EXPECT_TRUE(criterion(s, "max_position_error").passed);
   EXPECT_TRUE(criterion(s, "settle_position").passed);
+}
+
+// Table 2-5's axis: the pitch drive against the commanded pitch, RMS and worst, with criteria.
+TEST_F(Summaries, PitchTrackingIsTheDrivesAngleAgainstTheCommand) {
+  std::vector<StateRow> rows;
+  for (int k = 0; k <= 4; ++k) rows.push_back({1.0 * k, 0.0, 0.0, 0.0, 0.01 * k});  // 0..0.04 rad
+  write_plant(rows, counters);
+  write_mainframe({{0.0, 0.0, 0.0}}, {}, 0.02);
+  auto& pass = scenario_.pass;
+  pass.max_rms_pitch = 1.0 * degree;    // RMS of 0.02, 0.01, 0, 0.01, 0.02 = 0.01414 rad = 0.81 deg
+  pass.max_pitch_error = 1.1 * degree;  // worst 0.02 rad = 1.146 deg
+  const auto s = summarize(scenario_, run_);
+  ASSERT_TRUE(s.tracking);
+  EXPECT_NEAR(s.tracking->rms_pitch, std::sqrt(0.001 / 5.0), 1e-12);
+  EXPECT_NEAR(s.tracking->max_pitch, 0.02, 1e-12);
+  EXPECT_TRUE(criterion(s, "max_rms_pitch_deg").passed);
+  EXPECT_FALSE(criterion(s, "max_pitch_error_deg").passed);
 }
 
 TEST_F(Summaries, NeverSettledWhenTheLastSampleIsOutOfTheBand) {
