@@ -90,7 +90,7 @@ int exit_status(RunResult result) {
 const char* to_string(RunResult result) {
   switch (result) {
     case RunResult::stopped: return "stopped by the mainframe";
-    case RunResult::terminated: return "terminated by a signal";
+    case RunResult::terminated: return "terminated (SIGTERM, SIGINT, or the simulation's end)";
     case RunResult::aborted: return "aborted by the mainframe";
     case RunResult::hardware_failure: return "hardware failure";
     case RunResult::refused: return "refused to run";

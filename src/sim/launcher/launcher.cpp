@@ -336,7 +336,8 @@ std::vector<ProcessSpec> plan(const Scenario& s, const Wiring& w, const fs::path
   ProcessSpec onboard{"onboard", bin_dir / "flatfloor-onboard", {"--config", vehicle.string()}, {}};
   auto& oa = onboard.args;
   if (!link_config.empty()) oa.insert(oa.end(), {"--link-config", link_config});
-  oa.insert(oa.end(), {"--device", vehicle_device, "--devices-interface", w.bus});
+  oa.insert(oa.end(), {"--device", vehicle_device, "--devices-interface", w.bus, "--log",
+                       (run_dir / "onboard.fflog").string()});
   if (lockstep) {
     follow(onboard, "onboard");
     oa.insert(oa.end(), {"--lockstep-input", emulated ? "emu.to_vehicle" : "mainframe.link_tx"});
@@ -483,7 +484,7 @@ RunReport run_scenario(const Scenario& scenario, const LaunchOptions& options,
 
   const fs::path csv = dir / "csv";
   fs::create_directories(csv);
-  for (const auto& log : {record.plant_log, record.mainframe_log}) {
+  for (const auto& log : {record.plant_log, record.mainframe_log, dir / "onboard.fflog"}) {
     if (!fs::exists(log)) continue;
     try {
       std::string warning;

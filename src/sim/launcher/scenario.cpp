@@ -174,6 +174,12 @@ Fault parse_fault(const fs::path& file, const toml::node& node, double duration)
         "duration ({} s)",
         where, f.text, duration));
   f.kind = f.text.substr(0, at);
+  // flatfloor-plant --fault's kinds (docs/plant.md): a typo is the scenario's error, not a plant
+  // that refuses to start.
+  if (f.kind != "dac-dies" && f.kind != "nav-lost" && f.kind != "counters-dead")
+    throw ConfigError(fmt::format("{}: plant.faults: \"{}\": unknown fault '{}' (expected "
+                                  "dac-dies, nav-lost or counters-dead)",
+                                  where, f.text, f.kind));
   return f;
 }
 

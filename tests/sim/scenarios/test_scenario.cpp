@@ -33,7 +33,7 @@ TEST(ShippedScenarios, EveryOneLoads) {
     EXPECT_FALSE(s.description.empty());
     ++count;
   }
-  EXPECT_EQ(count, 8);
+  EXPECT_EQ(count, 9);
 }
 
 TEST(ShippedScenarios, HoldIsChapter45ThroughTheDelayedLink) {
@@ -248,17 +248,21 @@ TEST_F(ScenarioErrors, Plant) {
                                        "initial_position = [1.0, 2.0]\ninitial_yaw_deg = 720")),
               HasSubstr(at(11) + ": plant.initial_yaw_deg: expected an angle in degrees"));
 
+  EXPECT_THAT(error_of(tests::replaced(text, "faults = [\"dac-dies@5\"]", "faults = [\"dac-die@5\"]")),
+              HasSubstr(": plant.faults: \"dac-die@5\": unknown fault 'dac-die' (expected dac-dies, "
+                        "nav-lost or counters-dead)"));
+
   const auto file = write("s.toml", tests::replaced(text, "faults = [\"dac-dies@5\"]",
                                                     "initial_position = [1.0, -2]\n"
                                                     "initial_yaw_deg = 90\n"
-                                                    "faults = [\"b@3\", \"a@1.5\"]"));
+                                                    "faults = [\"nav-lost@3\", \"dac-dies@1.5\"]"));
   const auto s = load_scenario(file);
   ASSERT_TRUE(s.plant.initial.has_value());
   EXPECT_EQ(s.plant.initial->x, 1.0);
   EXPECT_EQ(s.plant.initial->y, -2.0);
   EXPECT_NEAR(s.plant.initial->yaw, std::numbers::pi / 2, 1e-15);
   ASSERT_EQ(s.plant.faults.size(), 2u);
-  EXPECT_EQ(s.plant.faults[0].kind, "a") << "faults in time order";
+  EXPECT_EQ(s.plant.faults[0].kind, "dac-dies") << "faults in time order";
   EXPECT_EQ(s.plant.faults[0].time, 1.5);
 }
 

@@ -94,6 +94,30 @@ TEST_F(Scenarios, LinkCutHoldsSafelyAndRecoversWithoutAJump) {
   EXPECT_EQ(hold.back().second, 0.0) << "the hold ends when commands come again";
 }
 
+// The cut while the base is moving: from three cycles after the last command reached TOM-B
+// (10.4 s) until commands reach it again (12.5 s) no thruster is loaded, and the approach resumes.
+TEST_F(Scenarios, LinkCutDuringTheApproachStopsEveryThrusterThenResumes) {
+  const auto run = run_flatfloor("link-cut-approach", dir_);
+  expect_all_passed(run, dir_);
+  const auto loaded = csv_column(run.out / "csv" / "plant.counters.csv", "loaded");
+  int during = 0;
+  int before = 0;
+  int after = 0;
+  for (const auto& [t, n] : loaded) {
+    if (t > 10.75 && t < 12.45) during += n > 0;
+    if (t > 9.0 && t < 10.4) before += n > 0;
+    if (t > 12.6 && t < 14.0) after += n > 0;
+  }
+  EXPECT_EQ(during, 0) << "a thruster was loaded during the safe hold";
+  EXPECT_GT(before, 0) << "the base was still being driven when the link went";
+  EXPECT_GT(after, 0) << "the approach resumed";
+  const auto hold = csv_column(run.out / "csv" / "mainframe.telemetry.csv", "hold");
+  const auto first_after = std::find_if(hold.begin(), hold.end(),
+                                        [](const auto& h) { return h.first >= 12.0; });
+  ASSERT_NE(first_after, hold.end());
+  EXPECT_EQ(first_after->second, 2.0) << "at " << first_after->first << " s";
+}
+
 TEST_F(Scenarios, DacDiesAbortsWithMinus99AndEveryThrusterOff) {
   const auto run = run_flatfloor("dac-dies", dir_);
   expect_all_passed(run, dir_);
