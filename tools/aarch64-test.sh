@@ -9,9 +9,9 @@ build=${FLATFLOOR_AARCH64_BUILD_DIR:-build-aarch64}
 cmake -S . -B "$build" -G Ninja -DFLATFLOOR_WERROR=ON \
   -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/aarch64-linux-gnu.cmake
 cmake --build "$build" -j"$(nproc)"
-# Two link tests start another aarch64 program themselves (cli_roundtrip's shell script runs
-# flatfloor-link, EmulatorProcess forks flatfloor-link-emu): without binfmt_misc the kernel cannot
+# Some link tests start another aarch64 program themselves (cli_roundtrip's shell script runs
+# flatfloor-link, the Emulator process tests fork flatfloor-link-emu): without binfmt_misc the kernel cannot
 # run those, and registering qemu there would change how the whole host runs foreign binaries.
 # The host build runs both.
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" -L unit \
-  -E '^(cli_roundtrip|EmulatorProcess\..*)$'
+  -E '^(cli_roundtrip|EmulatorProcess\..*|EmulatorLockstep\..*|EmulatorCli\..*)$'
