@@ -69,8 +69,8 @@ TEST(Plan, HoldThroughTheEmulatorInLockstep) {
   // The vehicle config with the scenario's calibration laid over it, written into the run.
   EXPECT_THAT(args_of(specs, "onboard"),
               ElementsAre("--config", "/run/vehicle.toml", "--device", "/dev/pts/71", "--devices-interface",
-                          "udp:239.255.70.70:40000", "--lockstep", "onboard:28:31",
-                          "--lockstep-input", "emu.to_vehicle"));
+                          "udp:239.255.70.70:40000", "--log", "/run/onboard.fflog", "--lockstep",
+                          "onboard:28:31", "--lockstep-input", "emu.to_vehicle"));
   const auto plant_config = (scenarios / "../plant.toml").lexically_normal().string();
   EXPECT_THAT(args_of(specs, "plant"),
               ElementsAre("--config", plant_config, "--bus", "udp:239.255.70.70:40000",
