@@ -6,3 +6,5 @@ flatfloor_executable(bench_onboard SOURCES bench_onboard.cpp DEPS flatfloor_onbo
 target_include_directories(bench_onboard PRIVATE ${PROJECT_SOURCE_DIR}/tests/onboard)
 flatfloor_executable(bench_drivers SOURCES bench_drivers.cpp DEPS flatfloor_drivers flatfloor_plant_nodes benchmark::benchmark)
 flatfloor_executable(bench_log SOURCES bench_log.cpp DEPS flatfloor_log benchmark::benchmark)
+flatfloor_executable(bench_calib SOURCES bench_calib.cpp DEPS flatfloor_calib_sim benchmark::benchmark)
+target_include_directories(bench_calib PRIVATE ${PROJECT_SOURCE_DIR}/tests/calib)

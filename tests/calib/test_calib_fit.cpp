@@ -1,0 +1,601 @@
+// The fit on synthetic ACE campaigns: what it recovers, what it says when the runs cannot give a
+// parameter, its outputs, the plant log's way in, and the command line.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "flatfloor/calib/fit.hpp"
+#include "flatfloor/calib/output.hpp"
+#include "flatfloor/calib/readers.hpp"
+#include "flatfloor/log/log.hpp"
+#include "synthetic.hpp"
+#include "temp_dir.hpp"
+
+namespace flatfloor::calib {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string warnings_of(const FitResult& r) {
+  std::string out;
+  for (const auto& w : r.warnings) out += w + "\n";
+  return out;
+}
+
+double z(const Estimate& e, double truth) { return (e.value - truth) / e.sigma; }
+
+AcePlan only(const std::vector<RunKind>& kinds, double heading) {
+  AcePlan plan;
+  for (const auto& run : tests::standard_plan().runs)
+    if (std::find(kinds.begin(), kinds.end(), run.type) != kinds.end()) {
+      plan.runs.push_back(run);
+      plan.runs.back().heading = heading;
+    }
+  return plan;
+}
+
+// One campaign, fitted once for the tests that only read the result.
+class CalibFit : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    campaign_ = new tests::Campaign(tests::random_campaign(7));
+    const auto simulation = tests::simulation(*campaign_, tests::standard_plan());
+    truth_ = new std::array<double, parameter_count>(
+        true_parameters(campaign_->plant, campaign_->sensors, simulation));
+    result_ = new FitResult(fit(simulation.runs));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete truth_;
+    delete campaign_;
+  }
+  static tests::Campaign* campaign_;
+  static std::array<double, parameter_count>* truth_;
+  static FitResult* result_;
+};
+tests::Campaign* CalibFit::campaign_ = nullptr;
+std::array<double, parameter_count>* CalibFit::truth_ = nullptr;
+FitResult* CalibFit::result_ = nullptr;
+
+TEST_F(CalibFit, RecoversEveryParameterOfOneCampaign) {
+  const auto& truth = *truth_;
+  for (std::size_t i = 0; i < parameter_count; ++i) {
+    const auto& e = result_->estimates[i];
+    const auto name = info(static_cast<Parameter>(i)).name;
+    EXPECT_TRUE(e.fitted) << name;
+    EXPECT_LT(std::abs(z(e, truth[i])), 4.0) << name << " " << e.value << " +/- " << e.sigma
+                                             << " true " << truth[i];
+    EXPECT_GE(e.sigma, e.sigma_covariance) << name;
+    EXPECT_GE(e.sigma, e.sigma_jackknife) << name;
+  }
+  EXPECT_TRUE(result_->warnings.empty()) << warnings_of(*result_);
+  EXPECT_GT(result_->reduced_chi_square, 0.7);
+  EXPECT_LT(result_->reduced_chi_square, 1.5);
+  for (const auto& run : result_->runs) EXPECT_TRUE(run.used) << run.name;
+  EXPECT_THAT(result_->solver_brief, HasSubstr("CONVERGENCE"));
+}
+
+TEST_F(CalibFit, TheCorrelationMatrixIsOneOnTheDiagonalAndSymmetric) {
+  const auto& c = result_->correlation;
+  ASSERT_EQ(c.rows(), static_cast<Eigen::Index>(parameter_count));
+  for (Eigen::Index i = 0; i < c.rows(); ++i) {
+    EXPECT_NEAR(c(i, i), 1.0, 1e-9);
+    for (Eigen::Index j = 0; j < c.cols(); ++j) {
+      EXPECT_NEAR(c(i, j), c(j, i), 1e-9);
+      EXPECT_LE(std::abs(c(i, j)), 1.0 + 1e-9);
+    }
+  }
+}
+
+TEST_F(CalibFit, TheNoiseIsMeasuredOnTheStillSegments) {
+  const auto& s = campaign_->sensors;
+  const double gyro_counts = s.gyro.noise / s.gyro.scale;
+  const double accel_counts = s.accel_x.noise / s.accel_x.scale;
+  EXPECT_NEAR(result_->inertial_noise[gyro], gyro_counts, 0.1 * gyro_counts);
+  EXPECT_NEAR(result_->inertial_noise[accel_x], accel_counts, 0.1 * accel_counts);
+  EXPECT_NEAR(result_->navigation_noise[0], s.nav_noise[0], 0.2 * s.nav_noise[0]);
+  EXPECT_NEAR(result_->navigation_noise[2], s.nav_noise[2], 0.2 * s.nav_noise[2]);
+}
+
+TEST_F(CalibFit, ModelledTracesFollowTheMeasuredOnes) {
+  for (const auto& run : result_->runs) {
+    ASSERT_FALSE(run.bins.empty()) << run.name;
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& b : run.bins)
+      for (const double r : b.residual)
+        if (std::isfinite(r)) {
+          sum += r * r;
+          ++n;
+        }
+    EXPECT_LT(std::sqrt(sum / n), 2.0) << run.name;  // normalized: about 1 where the model holds
+  }
+}
+
+TEST(CalibFitCases, ReportsProgressThroughItsStages) {
+  const auto c = tests::random_campaign(3);
+  FitOptions options;
+  options.jackknife = false;
+  std::vector<std::string> stages;
+  options.progress = [&](const Progress& p) {
+    if (stages.empty() || stages.back() != p.stage) stages.push_back(p.stage);
+  };
+  fit(tests::simulate(c, tests::standard_plan()), options);
+  ASSERT_GE(stages.size(), 3u);
+  EXPECT_EQ(stages[0], "navigation");
+  EXPECT_EQ(stages[1], "full");
+}
+
+TEST(CalibFitCases, EveryLossAndBinWidthRecoversTheCampaign) {
+  const auto c = tests::random_campaign(18);
+  const auto simulation = tests::simulation(c, tests::standard_plan());
+  const auto truth = true_parameters(c.plant, c.sensors, simulation);
+  for (const auto& [loss, width] : {std::pair{Loss::cauchy, 0.05}, std::pair{Loss::none, 0.05},
+                                    std::pair{Loss::huber, 0.1}}) {
+    FitOptions options;
+    options.loss = loss;
+    options.bin_width = width;
+    options.jackknife = false;
+    const auto result = fit(simulation.runs, options);
+    for (std::size_t i = 0; i < parameter_count; ++i)
+      EXPECT_LT(std::abs(z(result.estimates[i], truth[i])), 4.0)
+          << info(static_cast<Parameter>(i)).name << " loss " << static_cast<int>(loss)
+          << " bins " << width;
+  }
+}
+
+TEST(CalibFitCases, OneHeadingCannotTellTheTiltFromTheOffsets) {
+  const auto c = tests::random_campaign(4);
+  const double heading = 0.3;
+  const auto plan = only({RunKind::translation_x, RunKind::translation_y}, heading);
+  const auto result = fit(tests::simulate(c, plan));
+  EXPECT_THAT(warnings_of(result),
+              HasSubstr("the floor tilt cannot be told from the accelerometers' offsets"));
+  EXPECT_FALSE(result[Parameter::tilt_x].fitted);
+  EXPECT_EQ(result[Parameter::tilt_x].value, 0.0);
+  // At rest an accelerometer reads its offset less the tilt turned into the body: the sum.
+  const Eigen::Vector2d g = c.plant.floor_tilt;
+  const double gx = g.x() * std::cos(heading) + g.y() * std::sin(heading);
+  const double gy = -g.x() * std::sin(heading) + g.y() * std::cos(heading);
+  EXPECT_LT(std::abs(z(result[Parameter::accel_x_offset], c.sensors.accel_x.offset - gx)), 4.0);
+  EXPECT_LT(std::abs(z(result[Parameter::accel_y_offset], c.sensors.accel_y.offset - gy)), 4.0);
+}
+
+TEST(CalibFitCases, WithoutRotationRunsTheGyroScaleIsNotFitted) {
+  const auto c = tests::random_campaign(5);
+  const auto runs = tests::simulate(c, only({RunKind::translation_x, RunKind::translation_y}, 0.0));
+  const auto result = fit(runs);
+  EXPECT_THAT(warnings_of(result), HasSubstr("no usable rotation run: gyro_scale, thrust_turn and "
+                                             "friction_rotation are not fitted"));
+  EXPECT_FALSE(result[Parameter::gyro_scale].fitted);
+  EXPECT_TRUE(std::isnan(result[Parameter::gyro_scale].value));
+  EXPECT_TRUE(std::isnan(result[Parameter::gyro_offset].value));
+  EXPECT_TRUE(std::isnan(result[Parameter::friction_rotation].value));
+  EXPECT_TRUE(result[Parameter::thrust_x].fitted);
+
+  FitOptions prior;  // a scale from elsewhere (the vehicle config) gives the offset at rest
+  prior.prior_scale = {c.sensors.gyro.scale, 0.0, 0.0};
+  const auto with_prior = fit(runs, prior);
+  EXPECT_EQ(with_prior[Parameter::gyro_scale].value, c.sensors.gyro.scale);
+  EXPECT_TRUE(with_prior[Parameter::gyro_offset].fitted);
+  EXPECT_LT(std::abs(z(with_prior[Parameter::gyro_offset], c.sensors.gyro.offset)), 4.0);
+}
+
+TEST(CalibFitCases, ParametersThatCannotBeSeparatedAreNamed) {
+  // Translations along X only, at one heading, the tilt forced free: nothing tells the tilt
+  // across them from accelerometer Y's offset.
+  const auto c = tests::random_campaign(6);
+  FitOptions options;
+  options.min_heading_spread = 0.0;
+  options.prior_scale = {0.0, 0.0, c.sensors.accel_y.scale};
+  options.jackknife = false;
+  const auto result = fit(tests::simulate(c, only({RunKind::translation_x}, 0.0)), options);
+  const auto w = warnings_of(result);
+  EXPECT_THAT(w, HasSubstr("the covariance is rank-deficient"));
+  EXPECT_THAT(w, HasSubstr("accel_y_offset"));
+  EXPECT_THAT(w, HasSubstr("tilt_y"));
+}
+
+TEST(CalibFitCases, ShortFiringsLeaveTheDropUnfitted) {
+  auto c = tests::random_campaign(8);
+  c.plant.thrust_drop_factor = 1.0;
+  auto plan = tests::standard_plan();
+  for (auto& r : plan.runs) r.firing_time = std::min(r.firing_time, 0.6);
+  const auto result = fit(tests::simulate(c, plan));
+  EXPECT_THAT(warnings_of(result),
+              HasSubstr("no firing lasts 0.80 s or more: the thrust drop is not fitted"));
+  EXPECT_FALSE(result[Parameter::drop_factor].fitted);
+  EXPECT_EQ(result[Parameter::drop_factor].value, 1.0);
+  EXPECT_TRUE(std::isnan(result[Parameter::drop_after].value));
+  EXPECT_TRUE(result[Parameter::thrust_turn].fitted);
+}
+
+TEST(CalibFitCases, ARunLeftOutIsNamedAndTheRestIsFitted) {
+  const auto c = tests::random_campaign(9);
+  auto runs = tests::simulate(c, tests::standard_plan());
+  auto& cut = runs[4];  // ends while the base still coasts
+  const double end = cut.drive.back().t + 0.5;
+  std::erase_if(cut.inertial, [&](const InertialSample& s) { return s.t > end; });
+  std::erase_if(cut.navigation, [&](const NavigationFix& f) { return f.t > end; });
+  const auto result = fit(runs);
+  EXPECT_THAT(warnings_of(result),
+              HasSubstr("run 'sim#5' (simulation): too short: the base is still moving"));
+  EXPECT_FALSE(result.runs[4].used);
+  EXPECT_TRUE(result.runs[5].used);
+  EXPECT_TRUE(result[Parameter::accel_x_scale].fitted);
+}
+
+class CalibFiles : public tests::TempDirTest {
+ protected:
+  CalibFiles() : TempDirTest("calib") {}
+};
+
+TEST_F(CalibFiles, TheResultFragmentAndPlotDataRoundTrip) {
+  const auto c = tests::random_campaign(10);
+  FitOptions options;
+  options.jackknife = false;
+  const auto result = fit(tests::simulate(c, tests::standard_plan()), options);
+
+  write_result_json(result, {"a.log"}, dir_ / "result.json");
+  const auto json = nlohmann::json::parse(tests::read_text(dir_ / "result.json"));
+  EXPECT_EQ(json.at("format"), "flatfloor-calib result");
+  ASSERT_EQ(json.at("parameters").size(), parameter_count);
+  EXPECT_EQ(json.at("parameters")[0].at("name"), "gyro_scale");
+  EXPECT_EQ(json.at("parameters")[0].at("unit"), "rad/s/count");
+  EXPECT_EQ(json.at("parameters")[0].at("value").get<double>(),
+            result[Parameter::gyro_scale].value);
+  EXPECT_TRUE(json.at("parameters")[0].at("sigma_jackknife").is_null());
+  EXPECT_EQ(json.at("correlation").at("matrix").size(), parameter_count);
+  EXPECT_EQ(json.at("runs").size(), 10u);
+  EXPECT_EQ(json.at("inputs")[0], "a.log");
+
+  write_fragment(result, std::nullopt, dir_ / "calibration.toml");
+  const auto fragment = toml::parse_file((dir_ / "calibration.toml").string());
+  const auto* snrc = fragment["initom"]["snrc"].as_array();
+  const auto* snrb = fragment["initom"]["snrb"].as_array();
+  ASSERT_TRUE(snrc && snrb);
+  for (std::size_t ch = 0; ch < channel_count; ++ch) {
+    EXPECT_EQ(snrc->get(ch)->value<double>(), result.estimates[2 * ch].value);
+    EXPECT_EQ(snrb->get(ch)->value<double>(), result.estimates[2 * ch + 1].value);
+  }
+
+  write_plot_data(result, dir_ / "plots");
+  for (const char* f :
+       {"parameters.csv", "runs.csv", "segments.csv", "run_1_bins.csv", "run_10_fixes.csv"})
+    EXPECT_TRUE(std::filesystem::exists(dir_ / "plots" / f)) << f;
+  EXPECT_THAT(tests::read_text(dir_ / "plots" / "run_1_bins.csv"),
+              HasSubstr("begin,end,kind,gyro_measured,gyro_model,gyro_residual,accel_x_measured"));
+}
+
+// tools/plot_calib.py on the plot data: Debian's python3-matplotlib is for /usr/bin/python3.
+TEST_F(CalibFiles, ThePlotToolDrawsEveryRunAndTheThrust) {
+  if (std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "no /usr/bin/python3 that imports matplotlib";
+  const auto c = tests::random_campaign(17);
+  auto plan = tests::standard_plan();
+  plan.runs.erase(plan.runs.begin() + 1, plan.runs.begin() + 7);  // a rotation and 3 translations
+  FitOptions options;
+  options.jackknife = false;
+  write_plot_data(fit(tests::simulate(c, plan), options), dir_ / "plots");
+  const auto command = fmt::format("/usr/bin/python3 {}/tools/plot_calib.py {} --out {} >{} 2>&1",
+                                   FLATFLOOR_SOURCE_DIR, (dir_ / "plots").string(),
+                                   (dir_ / "png").string(), (dir_ / "out.txt").string());
+  ASSERT_EQ(std::system(command.c_str()), 0) << tests::read_text(dir_ / "out.txt");
+  for (const char* name : {"run_1.png", "run_4.png", "thrust.png"}) {
+    const auto file = dir_ / "png" / name;
+    ASSERT_TRUE(std::filesystem::exists(file)) << file;
+    EXPECT_EQ(tests::read_text(file).substr(0, 8), "\x89PNG\r\n\x1a\n") << file;
+  }
+  const auto missing = fmt::format("/usr/bin/python3 {}/tools/plot_calib.py {} >{} 2>&1",
+                                   FLATFLOOR_SOURCE_DIR, dir_.string(),
+                                   (dir_ / "out.txt").string());
+  EXPECT_NE(std::system(missing.c_str()), 0);
+  EXPECT_THAT(tests::read_text(dir_ / "out.txt"),
+              HasSubstr("runs.csv: No such file or directory; expected the files of "
+                        "flatfloor-calib --plots"));
+}
+
+TEST_F(CalibFiles, AFragmentNeedsEverySensorOrTheVehicleToKeepIt) {
+  const auto c = tests::random_campaign(11);
+  FitOptions options;
+  options.jackknife = false;
+  const auto plan = only({RunKind::rotation, RunKind::translation_x}, 0.0);
+  const auto result = fit(tests::simulate(c, plan), options);
+  try {
+    write_fragment(result, std::nullopt, dir_ / "calibration.toml");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("accel_y was not calibrated"));
+  }
+  onboard::VehicleConfig vehicle;
+  vehicle.snrc[accel_y] = 2e-5;
+  vehicle.snrb[accel_y] = 0.5;
+  write_fragment(result, vehicle, dir_ / "calibration.toml");
+  const auto text = tests::read_text(dir_ / "calibration.toml");
+  EXPECT_THAT(text, HasSubstr("# not calibrated, kept: accel_y (the vehicle config's)"));
+  const auto fragment = toml::parse(text);
+  EXPECT_EQ(fragment["initom"]["snrc"][2].value<double>(), 2e-5);
+  EXPECT_EQ(fragment["initom"]["snrb"][2].value<double>(), 0.5);
+  EXPECT_EQ(fragment["initom"]["snrc"][1].value<double>(), result[Parameter::accel_x_scale].value);
+}
+
+// The plant's streams (src/plant/app/run_log.cpp) for a simulated campaign: raw counts, the
+// counter node's remaining counts at each major cycle's start; with `markers`, the ACE command's
+// ace.run stream around each run.
+void write_plant_log(const std::filesystem::path& file, const std::vector<Run>& runs,
+                     const AcePlan& plan, const onboard::VehicleConfig& vehicle, bool markers) {
+  log::Writer w(file.string(), "flatfloor-plant");
+  const auto marker_id = w.declare({"ace.run", {{"index", ""}}, false});
+  log::StreamSpec counters{"plant.counters", {{"loaded", "count"}, {"on", "count"}}, false};
+  for (int k = 1; k <= 40; ++k) counters.columns.push_back({fmt::format("ch{}", k), "count"});
+  const auto counters_id = w.declare(counters);
+  const auto inertial_id =
+      w.declare({"plant.inertial",
+                 {{"gyro", "count"}, {"accel_x", "count"}, {"accel_y", "count"},
+                  {"gyro_true", "rad/s"}, {"accel_x_true", "m/s^2"}, {"accel_y_true", "m/s^2"},
+                  {"firing", ""}},
+                 false});
+  const auto navigation_id = w.declare({"plant.navigation",
+                                        {{"x", "count"}, {"y", "count"}, {"heading", "count"},
+                                         {"x_true", "m"}, {"y_true", "m"}, {"heading_true", "rad"}},
+                                        false});
+  const auto ns = [](double t) { return std::llround(t * 1e9); };
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const auto& run = runs[r];
+    if (markers) {
+      const std::array<double, 1> index{static_cast<double>(r + 1)};
+      w.write(marker_id, ns(run.inertial.front().t - 0.005), index);
+    }
+    std::array<double, 42> row{};
+    w.write(counters_id, ns(run.inertial.front().t), row);
+    const double on = run.drive.front().t;
+    const auto loads = ace_counter_loads(plan.runs[r], vehicle);
+    for (std::size_t k = 0; k < loads.size(); ++k) {
+      for (std::size_t ch = 0; ch < 40; ++ch) row[ch + 2] = loads[k][ch];
+      w.write(counters_id, ns(on + static_cast<double>(k) * vehicle.major_cycle), row);
+    }
+    row.fill(0.0);
+    w.write(counters_id, ns(on + static_cast<double>(loads.size()) * vehicle.major_cycle), row);
+    for (const auto& s : run.inertial) {
+      const std::array<double, 7> v{s.raw[0], s.raw[1], s.raw[2], 0.0, 0.0, 0.0, 0.0};
+      w.write(inertial_id, ns(s.t), v);
+    }
+    for (const auto& f : run.navigation) {
+      const std::array<double, 6> v{std::round(f.x / vehicle.navcal[0]),
+                                    std::round(f.y / vehicle.navcal[1]),
+                                    std::round(f.heading / vehicle.navcal[2]), 0.0, 0.0, 0.0};
+      w.write(navigation_id, ns(f.t), v);
+    }
+    if (markers) {
+      const std::array<double, 1> none{0.0};
+      w.write(marker_id, ns(run.inertial.back().t + 0.001), none);
+    }
+  }
+}
+
+onboard::VehicleConfig log_vehicle(const tests::Campaign& c) {
+  auto v = tests::synthetic_vehicle();
+  v.navcal = c.sensors.nav_scale;
+  return v;
+}
+
+TEST_F(CalibFiles, ThePlantLogWithTheAceMarkersGivesTheSameRunsAndFit) {
+  const auto c = tests::random_campaign(12);
+  const auto plan = tests::standard_plan();
+  const auto simulated = tests::simulate(c, plan);
+  const auto vehicle = log_vehicle(c);
+  write_plant_log(dir_ / "ace.log", simulated, plan, vehicle, true);
+
+  const auto read = read_log(dir_ / "ace.log", LogLayout::from_vehicle(vehicle));
+  EXPECT_TRUE(read.warnings.empty());
+  ASSERT_EQ(read.runs.size(), simulated.size());
+  for (std::size_t r = 0; r < simulated.size(); ++r) {
+    const auto& a = read.runs[r];
+    const auto& b = simulated[r];
+    EXPECT_EQ(a.name, fmt::format("ace.log#{}", r + 1));
+    ASSERT_EQ(a.drive.size(), 2u) << a.name;  // reloaded every cycle, it fires on without a break
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_NEAR(a.drive[k].t, b.drive[k].t, 1e-9) << a.name;
+      EXPECT_EQ(a.drive[k].x, b.drive[k].x);
+      EXPECT_EQ(a.drive[k].y, b.drive[k].y);
+      EXPECT_EQ(a.drive[k].turn, b.drive[k].turn);
+    }
+    ASSERT_EQ(a.inertial.size(), b.inertial.size()) << a.name;
+    ASSERT_EQ(a.navigation.size(), b.navigation.size()) << a.name;
+    EXPECT_EQ(a.inertial[7].raw, b.inertial[7].raw);
+    EXPECT_NEAR(a.navigation[3].heading, b.navigation[3].heading, 1e-12);
+  }
+  FitOptions options;
+  options.jackknife = false;
+  const auto direct = fit(simulated, options);
+  const auto logged = fit(read.runs, options);
+  for (std::size_t i = 0; i < parameter_count; ++i)
+    EXPECT_LT(std::abs(logged.estimates[i].value - direct.estimates[i].value),
+              0.25 * direct.estimates[i].sigma)
+        << info(static_cast<Parameter>(i)).name;
+}
+
+TEST_F(CalibFiles, WithoutMarkersALogIsSplitAtEachFiring) {
+  const auto c = tests::random_campaign(16);
+  auto plan = tests::standard_plan();
+  for (auto& run : plan.runs)  // turning one way, the base's headings spread over the campaign
+    if (run.type == RunKind::rotation) run.direction = 1;
+  SimulationOptions continuous;  // the base stays where each run leaves it, as on the floor
+  continuous.continuous = true;
+  const auto vehicle = log_vehicle(c);
+  const auto simulation = simulate_ace(plan, c.plant, c.sensors, vehicle, continuous);
+  const auto& simulated = simulation.runs;
+  write_plant_log(dir_ / "ace.log", simulated, plan, vehicle, false);
+
+  const auto read = read_log(dir_ / "ace.log", LogLayout::from_vehicle(vehicle));
+  EXPECT_TRUE(read.warnings.empty());
+  ASSERT_EQ(read.runs.size(), simulated.size());
+  for (std::size_t r = 0; r < simulated.size(); ++r) {
+    EXPECT_NEAR(read.runs[r].drive.front().t, simulated[r].drive.front().t, 1e-9);
+    EXPECT_LT(read.runs[r].inertial.front().t, simulated[r].drive.front().t - 1.0);
+  }
+  // The headings here rise with time as the accelerometers' biases drift: the jackknife, not
+  // the covariance, sees how far that moves the tilt.
+  const auto result = fit(read.runs);
+  EXPECT_TRUE(result.warnings.empty()) << warnings_of(result);
+  const auto truth = true_parameters(c.plant, c.sensors, simulation);
+  for (std::size_t i = 0; i < parameter_count; ++i)
+    EXPECT_LT(std::abs(z(result.estimates[i], truth[i])), 4.0)
+        << info(static_cast<Parameter>(i)).name;
+}
+
+TEST_F(CalibFiles, ALogWithoutTheInertialStreamIsAnError) {
+  {
+    log::Writer w((dir_ / "bare.log").string(), "flatfloor-plant");
+    const auto id = w.declare(
+        {"plant.navigation", {{"x", "count"}, {"y", "count"}, {"heading", "count"}}, false});
+    const std::array<double, 3> v{1, 2, 3};
+    w.write(id, 0, v);
+  }
+  try {
+    read_log(dir_ / "bare.log", LogLayout::from_vehicle({}));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("bare.log: no samples of stream plant.inertial (streams: "
+                                    "plant.navigation)"));
+  }
+}
+
+TEST_F(CalibFiles, ALogStreamWithoutAChannelIsAnError) {
+  {
+    log::Writer w((dir_ / "bare.log").string(), "flatfloor-plant");
+    const auto id = w.declare({"plant.inertial", {{"gyro", "count"}, {"accel_x", "count"}}, false});
+    const std::array<double, 2> v{1, 2};
+    w.write(id, 0, v);
+  }
+  try {
+    read_log(dir_ / "bare.log", LogLayout::from_vehicle({}));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("stream plant.inertial has no column 'accel_y' (its columns: "
+                                    "gyro, accel_x)"));
+  }
+}
+
+TEST_F(CalibFiles, AChannelOutsideTheFiringTablesIsAnError) {
+  const auto c = tests::random_campaign(13);
+  auto plan = tests::standard_plan();
+  plan.runs.resize(1);
+  const auto vehicle = log_vehicle(c);
+  const auto runs = tests::simulate(c, plan);
+  write_plant_log(dir_ / "ace.log", runs, plan, vehicle, false);
+  auto narrow = vehicle;
+  narrow.nthrx = 2;  // channels 1..8 only: the plan's channel 10 is in no table
+  narrow.frtblx = {1, 2, 3, 4, 5, 6, 7, 8};
+  try {
+    read_log(dir_ / "ace.log", LogLayout::from_vehicle(narrow));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("plant.counters sample 2 (t = 1.5000 s): channel 10 fires, "
+                                    "but it is in neither firing table"));
+  }
+}
+
+// The runs in the CSV layout: a row per inertial sample, the fix on the same row when there is one.
+void write_csv(const std::filesystem::path& file, const std::vector<Run>& runs) {
+  std::ofstream out(file);
+  out << "run,t,gyro,accel_x,accel_y,nav_x,nav_y,nav_heading,fire_x,fire_y,fire_turn\n";
+  for (const auto& run : runs) {
+    std::size_t fix = 0, step = 0;
+    DriveStep drive;
+    for (const auto& s : run.inertial) {
+      while (step < run.drive.size() && run.drive[step].t <= s.t + 1e-9) drive = run.drive[step++];
+      out << run.name << ',' << fmt::format("{},{},{},{},", s.t, s.raw[0], s.raw[1], s.raw[2]);
+      if (fix < run.navigation.size() && run.navigation[fix].t == s.t) {
+        const auto& f = run.navigation[fix++];
+        out << fmt::format("{},{},{}", f.x, f.y, f.heading);
+      } else {
+        out << ",,";
+      }
+      out << ',' << drive.x << ',' << drive.y << ',' << drive.turn << '\n';
+    }
+  }
+}
+
+int run_cli(const std::string& arguments, const std::filesystem::path& output) {
+  const auto command = fmt::format("{}/bin/flatfloor-calib {} >{} 2>&1", FLATFLOOR_BINARY_DIR,
+                                   arguments, output.string());
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::filesystem::path vehicle_file(const std::filesystem::path& dir,
+                                   const onboard::VehicleConfig& v) {
+  const auto source = std::filesystem::path(FLATFLOOR_SOURCE_DIR) / "config" / "vehicle.toml";
+  auto text = tests::read_text(source);
+  text = tests::replaced(text, "navcal = [1.0, 1.0, 1.0]",
+                         fmt::format("navcal = [{}, {}, {}]", v.navcal[0], v.navcal[1],
+                                     v.navcal[2]));
+  text = tests::replaced(text, "sclx = 1000.0", fmt::format("sclx = {:.1f}", v.sclx));
+  text = tests::replaced(text, "scly = 1000.0", fmt::format("scly = {:.1f}", v.scly));
+  const auto file = dir / "vehicle.toml";
+  std::ofstream(file) << text;
+  return file;
+}
+
+TEST_F(CalibFiles, TheCommandLineFitsALogAndWritesItsFiles) {
+  const auto c = tests::random_campaign(14);
+  const auto plan = tests::standard_plan();
+  const auto vehicle = log_vehicle(c);
+  write_plant_log(dir_ / "ace.log", tests::simulate(c, plan), plan, vehicle, true);
+  const auto config = vehicle_file(dir_, vehicle);
+  const int code =
+      run_cli(fmt::format("{} --vehicle {} -o {} --fragment {} --plots {} --no-jackknife",
+                          (dir_ / "ace.log").string(), config.string(),
+                          (dir_ / "result.json").string(), (dir_ / "calibration.toml").string(),
+                          (dir_ / "plots").string()),
+              dir_ / "out.txt");
+  const auto out = tests::read_text(dir_ / "out.txt");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_THAT(out, HasSubstr("10 of 10 runs used"));
+  EXPECT_THAT(out, HasSubstr("gyro_scale"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "result.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "calibration.toml"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "plots" / "run_10_bins.csv"));
+}
+
+TEST_F(CalibFiles, TheCommandLineReadsTheCsvLayout) {
+  const auto c = tests::random_campaign(15);
+  write_csv(dir_ / "runs.csv", tests::simulate(c, tests::standard_plan()));
+  const int code = run_cli(fmt::format("--csv {} -o {} --no-jackknife -q",
+                                       (dir_ / "runs.csv").string(),
+                                       (dir_ / "result.json").string()),
+                           dir_ / "out.txt");
+  const auto out = tests::read_text(dir_ / "out.txt");
+  EXPECT_EQ(code, 0) << out;
+  const auto json = nlohmann::json::parse(tests::read_text(dir_ / "result.json"));
+  const auto& gyro_scale = json.at("parameters")[0];
+  EXPECT_LT(std::abs(gyro_scale.at("value").get<double>() - c.sensors.gyro.scale),
+            4.0 * gyro_scale.at("sigma").get<double>());
+}
+
+TEST_F(CalibFiles, TheCommandLineSaysWhatIsWrong) {
+  std::ofstream(dir_ / "empty.log") << "";
+  const auto result = (dir_ / "r.json").string();
+  EXPECT_EQ(run_cli(fmt::format("{} -o {}", (dir_ / "empty.log").string(), result),
+                    dir_ / "out.txt"),
+            1);
+  EXPECT_THAT(tests::read_text(dir_ / "out.txt"), HasSubstr("reading a log needs --vehicle FILE"));
+  std::ofstream(dir_ / "bad.csv") << "run,t\n";
+  EXPECT_EQ(run_cli(fmt::format("--csv {} -o {}", (dir_ / "bad.csv").string(), result),
+                    dir_ / "out.txt"),
+            1);
+  EXPECT_THAT(tests::read_text(dir_ / "out.txt"), HasSubstr("bad.csv:1: missing column 'gyro'"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "r.json"));
+}
+
+}  // namespace
+}  // namespace flatfloor::calib
