@@ -11,7 +11,12 @@ flatfloor_library(flatfloor_launcher
   DEPS flatfloor_config flatfloor_log)
 target_link_libraries(flatfloor_launcher PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 
-flatfloor_executable(flatfloor SOURCES main.cpp DEPS flatfloor_launcher CLI11::CLI11 fmt::fmt)
+# `flatfloor ace`: an ACE plan (calib/) as a command sequence, and the ACE log from the run.
+flatfloor_library(flatfloor_ace SOURCES ace.cpp DEPS flatfloor_calib flatfloor_onboard flatfloor_log)
+target_link_libraries(flatfloor_ace PRIVATE fmt::fmt)
+
+flatfloor_executable(flatfloor SOURCES main.cpp
+  DEPS flatfloor_launcher flatfloor_ace CLI11::CLI11 fmt::fmt)
 # The plot tool is the source tree's: the launcher runs it with python3 from there.
 target_compile_definitions(flatfloor PRIVATE
   FLATFLOOR_PLOT_TOOL="${PROJECT_SOURCE_DIR}/tools/plot_run.py")

@@ -1,5 +1,6 @@
 // flatfloor: the closed loop's launcher (docs/scenarios.md).
 //   run SCENARIO [--summary-json FILE] [--out DIR] [--bus SPEC] [--no-plots]
+//   ace PLAN [--scenario BASE] [--out DIR] [--bus SPEC] [--reposition S] [--no-plots]
 //   log csv LOG DIR
 
 #include <CLI/CLI.hpp>
@@ -11,6 +12,9 @@
 
 #include "flatfloor/config/error.hpp"
 #include "flatfloor/log/log.hpp"
+#include "flatfloor/calib/ace_plan.hpp"
+#include "flatfloor/onboard/vehicle_config.hpp"
+#include "flatfloor/sim/ace.hpp"
 #include "flatfloor/sim/launcher.hpp"
 #include "flatfloor/sim/scenario.hpp"
 
@@ -67,6 +71,60 @@ int run(const std::string& scenario_file, const std::string& summary_json, const
   return report.summary.passed() ? 0 : exit_failed;
 }
 
+// flatfloor ace PLAN: the plan as a scenario on the base's closed loop, then the ACE log.
+int ace(const std::string& plan_file, const std::string& base, const std::string& out,
+        const std::string& bus, double reposition, bool plots) {
+  sim::Scenario scenario;
+  sim::AceSchedule schedule;
+  fs::path commands;
+  try {
+    scenario = sim::load_scenario(base);
+    const auto plan = flatfloor::calib::load_ace_plan(plan_file);
+    const auto vehicle = flatfloor::onboard::load_vehicle_config(scenario.onboard.vehicle.string());
+    schedule = sim::ace_schedule(plan, vehicle, reposition);
+    // Beside the run folder, which the launcher empties first.
+    const fs::path run_dir = out.empty() ? fs::path("out") / scenario.name : fs::path(out);
+    fs::create_directories(run_dir.parent_path().empty() ? fs::path(".") : run_dir.parent_path());
+    commands = run_dir.string() + ".commands.csv";
+    std::ofstream(commands) << schedule.commands_csv;
+    if (!fs::exists(commands)) throw std::runtime_error(commands.string() + ": cannot write");
+    scenario.mainframe.commands = commands;
+    scenario.duration = schedule.duration;
+  } catch (const std::exception& e) {
+    std::cerr << "flatfloor ace: " << e.what() << '\n';
+    return exit_bad_input;
+  }
+  sim::LaunchOptions options;
+  options.run_dir = out;
+  options.bus = bus;
+  options.bin_dir = fs::read_symlink("/proc/self/exe").parent_path();
+  options.plot_tool = FLATFLOOR_PLOT_TOOL;
+  options.plots = plots;
+  sim::RunReport report;
+  try {
+    report = sim::run_scenario(scenario, options, std::cerr);
+  } catch (const std::exception& e) {
+    std::cerr << "flatfloor ace: " << e.what() << '\n';
+    return exit_bad_input;
+  }
+  std::cout << sim::format_summary(report.summary);
+  if (report.summary.outcome == sim::Outcome::interrupted) return exit_interrupted;
+  if (!report.summary.passed()) return exit_failed;
+  const fs::path ace_log = report.run_dir / "ace.fflog";
+  try {
+    const auto torn = sim::write_ace_log(report.run_dir / "plant.fflog", schedule, ace_log);
+    if (!torn.empty()) std::cerr << "flatfloor ace: warning: the plant log: " << torn << '\n';
+  } catch (const std::exception& e) {
+    std::cerr << "flatfloor ace: " << e.what() << '\n';
+    return exit_failed;
+  }
+  std::cout << fmt::format("ACE log: {} ({} runs, commands in {}); fit it with\n  flatfloor-calib {} "
+                           "-o {}\n",
+                           ace_log.string(), schedule.markers.size() / 2, commands.string(),
+                           ace_log.string(), (report.run_dir / "calibration.json").string());
+  return 0;
+}
+
 int log_csv(const std::string& log, const std::string& dir) {
   try {
     std::error_code ec;
@@ -97,6 +155,18 @@ int main(int argc, char** argv) {
                                     "or an interface such as vcan0");
   run_cmd->add_flag("--no-plots", no_plots, "skip tools/plot_run.py");
 
+  std::string plan, base = "config/ace/base.toml";
+  double reposition = 40.0;
+  auto* ace_cmd = app.add_subcommand("ace", "fly an ACE calibration plan through the executive "
+                                            "(docs/calibration.md)");
+  ace_cmd->add_option("PLAN", plan, "the ACE plan (config/ace/plan.toml)")->required();
+  ace_cmd->add_option("--scenario", base, "the closed loop to fly it in (default "
+                                          "config/ace/base.toml)");
+  ace_cmd->add_option("--out", out, "the run folder (default: out/<the scenario's name>)");
+  ace_cmd->add_option("--bus", bus, "the CAN bus instead of the scenario's");
+  ace_cmd->add_option("--reposition", reposition, "s to bring the base to each run's heading and "
+                                                  "to rest (default 40)");
+  ace_cmd->add_flag("--no-plots", no_plots, "skip tools/plot_run.py");
   std::string log_file, csv_dir;
   auto* log_cmd = app.add_subcommand("log", "run logs");
   log_cmd->require_subcommand(1);
@@ -112,5 +182,6 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : exit_bad_input;
   }
   if (run_cmd->parsed()) return run(scenario, summary_json, out, bus, !no_plots);
+  if (ace_cmd->parsed()) return ace(plan, base, out, bus, reposition, !no_plots);
   return log_csv(log_file, csv_dir);
 }

@@ -16,8 +16,14 @@ add_dependencies(test_cli flatfloor)
 set(loop_programs flatfloor flatfloor-mainframe flatfloor-link-emu flatfloor-onboard flatfloor-plant)
 flatfloor_test(test_scenario_runs SOURCES test_scenario_runs.cpp DEPS nlohmann_json::nlohmann_json
                LABELS scenario)
+flatfloor_test(test_ace SOURCES test_ace.cpp DEPS flatfloor_ace GTest::gmock LABELS unit)
+# An ACE plan flown through the executive on the plant, then fitted (issue 7's path end to end).
+flatfloor_test(test_ace_run SOURCES test_ace_run.cpp DEPS nlohmann_json::nlohmann_json
+               LABELS scenario)
+add_dependencies(test_ace_run flatfloor-calib)
 # The hold over kernel CAN: only inside the vcan rig.
 flatfloor_test(test_scenario_vcan SOURCES test_scenario_vcan.cpp DEPS nlohmann_json::nlohmann_json
                LABELS vcan)
 add_dependencies(test_scenario_runs ${loop_programs})
+add_dependencies(test_ace_run ${loop_programs})
 add_dependencies(test_scenario_vcan ${loop_programs})
