@@ -193,6 +193,18 @@ VehicleConfig load_vehicle_config(const std::filesystem::path& file) {
   return c;
 }
 
+void apply_calibration(VehicleConfig& c, const std::filesystem::path& file) {
+  const toml::table root = config::parse_toml_file(file);
+  config::reject_unknown_keys(file, root, "", {"initom"});
+  const auto& table = config::section(file, root, "initom");
+  std::vector<Field> sensors;
+  for (const auto& f : fields())
+    if (f.key == "snrc" || f.key == "snrb") sensors.push_back(f);
+  config::reject_unknown_keys(file, table, "initom",
+                              config::read_toml_fields(file, table, "initom", sensors, c));
+  validate(c, file.string());
+}
+
 VehicleConfig load_initom_dat(const std::filesystem::path& file) {
   config::DatReader reader(file);
   VehicleConfig c;

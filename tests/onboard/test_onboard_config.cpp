@@ -99,6 +99,25 @@ TEST(VehicleConfig, AccelerationUsesTheThrustersOfEachAxis) {
   EXPECT_NEAR(angular_acceleration(c), 0.04788, 2e-5);
 }
 
+// flatfloor-calib's fragment: SNRC and SNRB replace the vehicle's, nothing else may come with it.
+TEST_F(VehicleConfigFiles, ACalibrationFragmentReplacesTheSensorScalesAndOffsets) {
+  VehicleConfig c;
+  c.navcal = {0.5, 0.5, 0.5};
+  apply_calibration(c, write("fit.toml", "[initom]\nsnrc = [1.01e-5, 0.99e-5, 1e-5]\n"
+                                         "snrb = [2e-4, 3e-3, -2e-3]\n"));
+  EXPECT_EQ(c.snrc, (std::array<double, 3>{1.01e-5, 0.99e-5, 1e-5}));
+  EXPECT_EQ(c.snrb, (std::array<double, 3>{2e-4, 3e-3, -2e-3}));
+  EXPECT_EQ(c.navcal, (std::array<double, 3>{0.5, 0.5, 0.5})) << "the rest untouched";
+  const auto fragment = [&](const std::string& text) {
+    const auto file = write("bad.toml", text);
+    return error_of([&] { apply_calibration(c, file); });
+  };
+  EXPECT_THAT(fragment("[initom]\nsnrc = [1, 1, 1]\nsnrb = [0, 0, 0]\nnavcal = [1, 1, 1]\n"),
+              HasSubstr("bad.toml:4"));
+  EXPECT_THAT(fragment("[initom]\nsnrc = [1, 1, 1]\n"), HasSubstr("snrb"));
+  EXPECT_THAT(fragment("[executive]\nepsl = 1\n"), HasSubstr("bad.toml"));
+}
+
 TEST_F(VehicleConfigFiles, MissingKeyIsNamedWithItsTable) {
   EXPECT_THAT(toml_error("jzz = 452.95", ""),
               AllOf(HasSubstr("vehicle.toml:"), HasSubstr("missing key 'jzz' in [initom]")));

@@ -95,6 +95,11 @@ using ConfigError = config::ConfigError;
 // unknown key, a wrong type, NaN/inf or an out-of-range value is a ConfigError.
 VehicleConfig load_vehicle_config(const std::filesystem::path& file);
 
+// A sensor calibration (flatfloor-calib --fragment, docs/calibration.md) laid over `config`:
+// [initom] with snrc and snrb only, both required; anything else is a ConfigError naming the file
+// and line. The result is validated as the whole config is.
+void apply_calibration(VehicleConfig& config, const std::filesystem::path& fragment);
+
 // INITOM.DAT in the listing's layout: one number per record, in READ order (lines 6862-6916).
 // The executive settings keep their defaults.
 VehicleConfig load_initom_dat(const std::filesystem::path& file);

@@ -36,6 +36,7 @@ extern "C" void on_terminate(int) { terminate_requested = true; }
 
 struct Options {
   std::string config;
+  std::string calibration;  // flatfloor-calib's fragment: SNRC/SNRB over --config
   std::string link_config;
   std::string transport = "serial";
   std::string device;
@@ -95,6 +96,7 @@ RunResult run_in_lockstep(const Options& o, const RunContext& context, SerialTra
 
 int run(const Options& o) {
   auto vehicle = load_vehicle_config(o.config);
+  if (!o.calibration.empty()) apply_calibration(vehicle, o.calibration);
   auto link_config = o.link_config.empty() ? link::LinkConfig{} : link::load_link_config(o.link_config);
   const std::string link_source = o.link_config.empty() ? "the built-in link defaults" : o.link_config;
   if (!o.device.empty()) link_config.serial.device = o.device;
@@ -172,6 +174,9 @@ int main(int argc, char** argv) {
   Options o;
   app.add_option("--config", o.config, "vehicle data (config/vehicle.toml)")
       ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--calibration", o.calibration, "the sensors' SNRC/SNRB from flatfloor-calib "
+                                                 "--fragment, laid over --config")
       ->check(CLI::ExistingFile);
   app.add_option("--link-config", o.link_config, "link configuration (config/link.toml); "
                                                  "defaults built in")
