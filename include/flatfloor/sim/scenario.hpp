@@ -50,6 +50,8 @@ struct LinkSection {
 struct OnboardSection {
   std::filesystem::path vehicle;      // the executive's vehicle data
   std::filesystem::path calibration;  // optional: a calibration fragment over it
+  // optional: flatfloor-calib's sensor fragment, given to flatfloor-onboard --calibration
+  std::filesystem::path sensors;
 };
 
 // "kind@T", as flatfloor-plant --fault takes it: "dac-dies@30.0". The plant is the judge of

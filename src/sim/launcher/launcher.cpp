@@ -338,6 +338,7 @@ std::vector<ProcessSpec> plan(const Scenario& s, const Wiring& w, const fs::path
   if (!link_config.empty()) oa.insert(oa.end(), {"--link-config", link_config});
   oa.insert(oa.end(), {"--device", vehicle_device, "--devices-interface", w.bus, "--log",
                        (run_dir / "onboard.fflog").string()});
+  if (!s.onboard.sensors.empty()) oa.insert(oa.end(), {"--calibration", s.onboard.sensors.string()});
   if (lockstep) {
     follow(onboard, "onboard");
     oa.insert(oa.end(), {"--lockstep-input", emulated ? "emu.to_vehicle" : "mainframe.link_tx"});

@@ -1,5 +1,5 @@
 // flatfloor: the closed loop's launcher (docs/scenarios.md).
-//   run SCENARIO [--summary-json FILE] [--out DIR] [--bus SPEC] [--no-plots]
+//   run SCENARIO [--summary-json FILE] [--out DIR] [--bus SPEC] [--sensors FRAGMENT] [--no-plots]
 //   ace PLAN [--scenario BASE] [--out DIR] [--bus SPEC] [--reposition S] [--no-plots]
 //   log csv LOG DIR
 
@@ -28,10 +28,15 @@ constexpr int exit_bad_input = 2;
 constexpr int exit_interrupted = 130;  // 128 + SIGINT, as a shell reports it
 
 int run(const std::string& scenario_file, const std::string& summary_json, const std::string& out,
-        const std::string& bus, bool plots) {
+        const std::string& bus, const std::string& sensors, bool plots) {
   sim::Scenario scenario;
   try {
     scenario = sim::load_scenario(scenario_file);
+    if (!sensors.empty()) {
+      if (!fs::is_regular_file(sensors))
+        throw flatfloor::config::ConfigError("--sensors " + sensors + ": no such file");
+      scenario.onboard.sensors = sensors;
+    }
   } catch (const flatfloor::config::ConfigError& e) {
     std::cerr << "flatfloor run: " << e.what() << '\n';
     return exit_bad_input;
@@ -154,6 +159,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--bus", bus, "the CAN bus instead of the scenario's: udp, udp:GROUP:PORT "
                                     "or an interface such as vcan0");
   run_cmd->add_flag("--no-plots", no_plots, "skip tools/plot_run.py");
+  std::string sensors;
+  run_cmd->add_option("--sensors", sensors, "flatfloor-calib's --fragment for the executive's "
+                                            "sensors instead of the scenario's [onboard] sensors");
 
   std::string plan, base = "config/ace/base.toml";
   double reposition = 40.0;
@@ -181,7 +189,7 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : exit_bad_input;
   }
-  if (run_cmd->parsed()) return run(scenario, summary_json, out, bus, !no_plots);
+  if (run_cmd->parsed()) return run(scenario, summary_json, out, bus, sensors, !no_plots);
   if (ace_cmd->parsed()) return ace(plan, base, out, bus, reposition, !no_plots);
   return log_csv(log_file, csv_dir);
 }

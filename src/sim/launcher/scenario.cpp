@@ -254,6 +254,7 @@ void read_onboard(Table& root, Scenario& s) {
     Table t(s.file, *table, "onboard");
     s.onboard.vehicle = t.path("vehicle");
     s.onboard.calibration = t.path("calibration");
+    s.onboard.sensors = t.path("sensors");
     t.reject_unknown();
   }
   if (s.onboard.vehicle.empty()) {

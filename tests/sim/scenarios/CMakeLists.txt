@@ -18,7 +18,7 @@ flatfloor_test(test_scenario_runs SOURCES test_scenario_runs.cpp DEPS nlohmann_j
                LABELS scenario)
 flatfloor_test(test_ace SOURCES test_ace.cpp DEPS flatfloor_ace GTest::gmock LABELS unit)
 # An ACE plan flown through the executive on the plant, then fitted (issue 7's path end to end).
-flatfloor_test(test_ace_run SOURCES test_ace_run.cpp DEPS nlohmann_json::nlohmann_json
+flatfloor_test(test_ace_run SOURCES test_ace_run.cpp DEPS nlohmann_json::nlohmann_json flatfloor_log
                LABELS scenario)
 add_dependencies(test_ace_run flatfloor-calib)
 # The hold over kernel CAN: only inside the vcan rig.

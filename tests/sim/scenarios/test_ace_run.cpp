@@ -7,6 +7,10 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <map>
+#include <regex>
+
+#include "flatfloor/log/log.hpp"
 
 #include "run_flatfloor.hpp"
 #include "temp_dir.hpp"
@@ -51,6 +55,60 @@ TEST_F(AceRun, ThePlanFliesThroughTheExecutiveAndTheFitFindsThePlantsSensors) {
   int used = 0;
   for (const auto& r : fit["runs"]) used += r.value("used", false);
   EXPECT_EQ(used, 8) << "every run of the plan is usable";
+}
+
+// The executive's gyro rate estimate against the plant's true rate, over the samples both logs
+// took at the same instant: the mean error (the uncalibrated offset shows here).
+double gyro_bias(const std::filesystem::path& run, double snrc, double snrb) {
+  std::map<std::int64_t, double> truth;
+  for (const auto& s : log::read_stream((run / "plant.fflog").string(), "plant.inertial"))
+    truth[s.t_ns] = s.values[3];  // gyro, accel_x, accel_y raw, then gyro_true
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& s : log::read_stream((run / "onboard.fflog").string(), "onboard.inertial")) {
+    const auto it = truth.find(s.t_ns);
+    if (it == truth.end()) continue;
+    sum += s.values[0] * snrc + snrb - it->second;
+    ++n;
+  }
+  EXPECT_GT(n, 1000);
+  return sum / n;
+}
+
+double first_number(const std::string& text, const std::string& key) {
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(text, m, std::regex(key + R"(\s*=\s*\[\s*([-+0-9.eE]+))"))) << key;
+  return std::stod(m[1]);
+}
+
+// Closing the loop (issue 7): the hold with inertial rates, before and after the fit's fragment.
+TEST_F(AceRun, TheFittedSensorsImproveTheRateEstimatesAndTheHold) {
+  const auto out = dir_ / "ace";
+  ASSERT_EQ(testing::run_program({testing::launcher, "ace", FLATFLOOR_SOURCE_DIR "/config/ace/plan.toml",
+                                  "--scenario", FLATFLOOR_SOURCE_DIR "/config/ace/base.toml",
+                                  "--out", out.string(), "--no-plots"},
+                                 dir_ / "ace.txt"),
+            0);
+  const auto fragment = dir_ / "fragment.toml";
+  ASSERT_EQ(testing::run_program({FLATFLOOR_BINARY_DIR "/bin/flatfloor-calib", (out / "ace.fflog").string(),
+                                  "--vehicle", (out / "vehicle.toml").string(), "-o",
+                                  (dir_ / "fit.json").string(), "--fragment", fragment.string()},
+                                 dir_ / "calib.txt"),
+            0);
+  const auto before = testing::run_flatfloor("hold-inertial", dir_ / "before");
+  const auto after = testing::run_flatfloor("hold-inertial", dir_ / "after", {"--sensors", fragment.string()});
+  ASSERT_EQ(before.status, 0);
+  ASSERT_EQ(after.status, 0);
+  const double error_before = before.summary["final_error"]["position_m"].get<double>();
+  const double error_after = after.summary["final_error"]["position_m"].get<double>();
+  EXPECT_LT(error_after, error_before / 5.0) << before.summary["final_error"] << " -> "
+                                             << after.summary["final_error"];
+  // The nominal calibration: 1e-5 rad/s per count and no offset; the fragment's own numbers.
+  const auto text = tests::read_text(fragment);
+  const double bias_before = gyro_bias(before.out, 1e-5, 0.0);
+  const double bias_after = gyro_bias(after.out, first_number(text, "snrc"), first_number(text, "snrb"));
+  EXPECT_NEAR(bias_before, -2e-4, 2e-5) << "the plant's gyro offset, unseen";
+  EXPECT_LT(std::abs(bias_after), std::abs(bias_before) / 20.0);
 }
 
 }  // namespace
