@@ -146,19 +146,10 @@ def heading_indices(t):
     return chosen
 
 
-def plot_path(state, command, out_dir):
-    have_state = need(state, "plant.state", ["t", "x", "y", "yaw"], "the actual path")
-    have_command = need(command, "mainframe.command", ["t", "x", "y"], "the commanded path")
-    fig, ax = plt.subplots(figsize=(11, 6.5))
-    ax.add_patch(
-        plt.Rectangle(
-            (-FLOOR_X_M / 2, -FLOOR_Y_M / 2), FLOOR_X_M, FLOOR_Y_M, fill=False, color="0.3", lw=1.5,
-            label="floor 86 x 44 ft",
-        )
-    )
+def draw_path(ax, state, command, have_state, have_command, arrow_m):
     if have_command:
         cmd = position_commands(command)
-        ax.plot(cmd["x"], cmd["y"], "--", color="tab:orange", lw=1, label="commanded")
+        ax.plot(cmd["x"], cmd["y"], "--x", color="tab:orange", lw=1, ms=6, label="commanded")
     if have_state:
         ax.plot(state["x"], state["y"], color="tab:blue", lw=1, label="TOM-B")
         # As in the report's figures: a dot at the centre of mass, an arrow along the heading.
@@ -166,18 +157,47 @@ def plot_path(state, command, out_dir):
         x, y, yaw = state["x"][idx], state["y"][idx], state["yaw"][idx]
         ax.plot(x, y, "o", color="tab:blue", ms=3)
         ax.quiver(
-            x, y, HEADING_ARROW_M * np.cos(yaw), HEADING_ARROW_M * np.sin(yaw), angles="xy",
+            x, y, arrow_m * np.cos(yaw), arrow_m * np.sin(yaw), angles="xy",
             scale_units="xy", scale=1, color="tab:blue", width=0.003,
         )
     ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, lw=0.3)
+
+
+def plot_path(state, command, out_dir):
+    have_state = need(state, "plant.state", ["t", "x", "y", "yaw"], "the actual path")
+    have_command = need(command, "mainframe.command", ["t", "x", "y"], "the commanded path")
+    # A path much smaller than the floor (the hold moves 5 cm) gets a close-up beside the floor.
+    extent = 0.0
+    if have_state and len(state["x"]) > 0:
+        extent = max(np.ptp(state["x"]), np.ptp(state["y"]), 0.01)
+    close_up = 0.0 < extent < FLOOR_Y_M / 10
+    fig, axes = plt.subplots(1, 2 if close_up else 1, figsize=(16 if close_up else 11, 6.5),
+                             squeeze=False, gridspec_kw={"width_ratios": [2, 1]} if close_up else None)
+    ax = axes[0][0]
+    ax.add_patch(
+        plt.Rectangle(
+            (-FLOOR_X_M / 2, -FLOOR_Y_M / 2), FLOOR_X_M, FLOOR_Y_M, fill=False, color="0.3", lw=1.5,
+            label="floor 86 x 44 ft",
+        )
+    )
+    draw_path(ax, state, command, have_state, have_command, HEADING_ARROW_M)
     margin = 1.0
     ax.set_xlim(-FLOOR_X_M / 2 - margin, FLOOR_X_M / 2 + margin)
     ax.set_ylim(-FLOOR_Y_M / 2 - margin, FLOOR_Y_M / 2 + margin)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
     ax.set_title("TOM-B on the flat floor (arrows: heading)")
-    ax.grid(True, lw=0.3)
     ax.legend(loc="upper right", fontsize="small")
+    if close_up:
+        zoom = axes[0][1]
+        draw_path(zoom, state, command, have_state, have_command, 0.3 * extent)
+        cx = (np.min(state["x"]) + np.max(state["x"])) / 2
+        cy = (np.min(state["y"]) + np.max(state["y"])) / 2
+        half = 0.8 * extent
+        zoom.set_xlim(cx - half, cx + half)
+        zoom.set_ylim(cy - half, cy + half)
+        zoom.set_title(f"close-up ({extent * 1000:.0f} mm across)")
     fig.tight_layout()
     path = os.path.join(out_dir, "path.png")
     fig.savefig(path, dpi=120)
