@@ -8,7 +8,6 @@
 
 #include <fstream>
 #include <map>
-#include <regex>
 
 #include "flatfloor/log/log.hpp"
 
@@ -75,10 +74,11 @@ double gyro_bias(const std::filesystem::path& run, double snrc, double snrb) {
   return sum / n;
 }
 
+// The first element of `key = [a, b, c]` in the fragment.
 double first_number(const std::string& text, const std::string& key) {
-  std::smatch m;
-  EXPECT_TRUE(std::regex_search(text, m, std::regex(key + R"(\s*=\s*\[\s*([-+0-9.eE]+))"))) << key;
-  return std::stod(m[1]);
+  const auto at = text.find("\n" + key + " = [");
+  EXPECT_NE(at, std::string::npos) << key;
+  return at == std::string::npos ? 0.0 : std::stod(text.substr(text.find('[', at) + 1));
 }
 
 // Closing the loop (issue 7): the hold with inertial rates, before and after the fit's fragment.
