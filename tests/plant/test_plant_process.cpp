@@ -127,11 +127,11 @@ class PlantProcess {
 // The onboard's side: answers every tick with a SYNC, the nodes' answers collected, and whatever
 // `on_cycle` does with the devices; reports the frames it sent.
 struct Onboard {
-  // The network's clock is the tick's time, moving on with the wall clock while the cycle
-  // waits for the nodes (so that collect's budget ends).
+  // As flatfloor-onboard in lockstep (src/onboard/app/device_factory.cpp): the network's clock
+  // is the tick's time, so heartbeats are judged in simulated time whatever the machine's load,
+  // and the wait for the nodes' answers is bounded on the wall clock instead.
   explicit Onboard(const std::string& bus_spec)
-      : bus(can::open_bus(bus_spec)),
-        net(*bus, network_config(), [this] { return now + (std::chrono::steady_clock::now() - tick_arrived); }) {}
+      : bus(can::open_bus(bus_spec)), net(*bus, network_config(), [this] { return now; }) {}
 
   static drivers::NetworkConfig network_config() {
     drivers::NetworkConfig c;
@@ -149,20 +149,29 @@ struct Onboard {
       if (tick.end) return ticks;
       ++ticks;
       now = tick.time;
-      tick_arrived = std::chrono::steady_clock::now();
       net.sync();
-      complete.push_back(net.collect(collect_budget));
+      complete.push_back(collect());
       on_cycle(tick.cycle, net);
       follower.done(tick.cycle, {{"can_tx", bus->counters().sent}});
     }
   }
 
-  // Ample for the nodes' answers on loopback, and short of the heartbeat watchdog's 250 ms.
-  static constexpr auto collect_budget = 200ms;
+  // Every reading of the cycle, or false once the wall-clock budget passed (a dead node).
+  bool collect() {
+    const auto give_up = std::chrono::steady_clock::now() + collect_budget;
+    for (;;) {
+      net.poll();
+      if (net.cycle_complete()) return true;
+      if (std::chrono::steady_clock::now() >= give_up) return net.collect(0ms);
+      bus->wait_readable(10ms);
+    }
+  }
+
+  // Ample for the nodes' answers on loopback.
+  static constexpr auto collect_budget = 1000ms;
 
   std::unique_ptr<can::Bus> bus;
   std::chrono::nanoseconds now{0};
-  std::chrono::steady_clock::time_point tick_arrived = std::chrono::steady_clock::now();
   drivers::DeviceNetwork net;
   std::vector<bool> complete;
 };
