@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "flatfloor/config/error.hpp"
 #include "flatfloor/log/log.hpp"
@@ -27,6 +28,30 @@ constexpr int exit_failed = 1;
 constexpr int exit_bad_input = 2;
 constexpr int exit_interrupted = 130;  // 128 + SIGINT, as a shell reports it
 
+// Runs `scenario` with the programs beside this one; nullopt (the error said, as bad input) when
+// the bus spec is wrong or the run cannot be set up.
+std::optional<sim::RunReport> launch(const char* command, const sim::Scenario& scenario,
+                                     const std::string& out, const std::string& bus, bool plots) {
+  if (!bus.empty() && !sim::valid_bus(bus)) {
+    std::cerr << command << ": --bus " << bus
+              << ": expected udp, udp:GROUP:PORT or a CAN interface name such as vcan0\n";
+    return std::nullopt;
+  }
+  sim::LaunchOptions options;
+  options.run_dir = out;
+  options.bus = bus;
+  // build/bin/flatfloor finds build/bin/flatfloor-plant and the others beside itself.
+  options.bin_dir = fs::read_symlink("/proc/self/exe").parent_path();
+  options.plot_tool = FLATFLOOR_PLOT_TOOL;
+  options.plots = plots;
+  try {
+    return sim::run_scenario(scenario, options, std::cerr);
+  } catch (const std::exception& e) {
+    std::cerr << command << ": " << e.what() << '\n';
+    return std::nullopt;
+  }
+}
+
 int run(const std::string& scenario_file, const std::string& summary_json, const std::string& out,
         const std::string& bus, const std::string& sensors, bool plots) {
   sim::Scenario scenario;
@@ -41,26 +66,9 @@ int run(const std::string& scenario_file, const std::string& summary_json, const
     std::cerr << "flatfloor run: " << e.what() << '\n';
     return exit_bad_input;
   }
-  if (!bus.empty() && !sim::valid_bus(bus)) {
-    std::cerr << "flatfloor run: --bus " << bus
-              << ": expected udp, udp:GROUP:PORT or a CAN interface name such as vcan0\n";
-    return exit_bad_input;
-  }
-  sim::LaunchOptions options;
-  options.run_dir = out;
-  options.bus = bus;
-  // build/bin/flatfloor finds build/bin/flatfloor-plant and the others beside itself.
-  options.bin_dir = fs::read_symlink("/proc/self/exe").parent_path();
-  options.plot_tool = FLATFLOOR_PLOT_TOOL;
-  options.plots = plots;
-
-  sim::RunReport report;
-  try {
-    report = sim::run_scenario(scenario, options, std::cerr);
-  } catch (const std::exception& e) {
-    std::cerr << "flatfloor run: " << e.what() << '\n';
-    return exit_bad_input;
-  }
+  const auto launched = launch("flatfloor run", scenario, out, bus, plots);
+  if (!launched) return exit_bad_input;
+  const sim::RunReport& report = *launched;
   std::cout << sim::format_summary(report.summary);
   for (const auto& w : report.warnings) std::cerr << "flatfloor run: warning: " << w << '\n';
   if (!summary_json.empty()) {
@@ -99,19 +107,9 @@ int ace(const std::string& plan_file, const std::string& base, const std::string
     std::cerr << "flatfloor ace: " << e.what() << '\n';
     return exit_bad_input;
   }
-  sim::LaunchOptions options;
-  options.run_dir = out;
-  options.bus = bus;
-  options.bin_dir = fs::read_symlink("/proc/self/exe").parent_path();
-  options.plot_tool = FLATFLOOR_PLOT_TOOL;
-  options.plots = plots;
-  sim::RunReport report;
-  try {
-    report = sim::run_scenario(scenario, options, std::cerr);
-  } catch (const std::exception& e) {
-    std::cerr << "flatfloor ace: " << e.what() << '\n';
-    return exit_bad_input;
-  }
+  const auto launched = launch("flatfloor ace", scenario, out, bus, plots);
+  if (!launched) return exit_bad_input;
+  const sim::RunReport& report = *launched;
   std::cout << sim::format_summary(report.summary);
   if (report.summary.outcome == sim::Outcome::interrupted) return exit_interrupted;
   if (!report.summary.passed()) return exit_failed;
