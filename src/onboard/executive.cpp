@@ -52,11 +52,15 @@ void Executive::go_home(Devices& devices) {
 DeviceStatus Executive::read_devices(Devices& devices) {
   auto status = devices.navigation.read(readings_.navigation);
   if (config_.dof > 3) status = worst(status, devices.resolvers.read(readings_.resolvers));
-  if (config_.rate_source == RateSource::inertial) {
-    status = worst(status, devices.inertial.read(readings_.inertial));
+  if (config_.inertial_node) {
+    auto inertial = devices.inertial.read(readings_.inertial);
     const auto n = readings_.inertial.count;
-    if (status == DeviceStatus::ok && (n == 0 || n > max_inertial_samples))
-      status = DeviceStatus::not_ready;
+    if (inertial == DeviceStatus::ok && (n == 0 || n > max_inertial_samples))
+      inertial = DeviceStatus::not_ready;
+    // An ACE firing's record is the calibration's data: a cycle without it is no ACE cycle.
+    const bool needed = config_.rate_source == RateSource::inertial ||
+                        (have_command_ && command_.mode == CommandMode::ace);
+    if (needed || inertial == DeviceStatus::failure) status = worst(status, inertial);
   }
   return status;
 }

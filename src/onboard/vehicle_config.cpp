@@ -168,6 +168,11 @@ double angular_acceleration(const VehicleConfig& config) {
 void validate(const VehicleConfig& config, const std::string& source) {
   config::validate_fields(fields(), config, source);
   check_channels_unique(config, source);
+  if (config.rate_source == RateSource::inertial && !config.inertial_node)
+    throw ConfigError(fmt::format("{}: executive.rate_source is \"inertial\" but "
+                                  "executive.inertial_node is false; expected an inertial node "
+                                  "for inertial rates",
+                                  source));
 }
 
 VehicleConfig load_vehicle_config(const std::filesystem::path& file) {
@@ -179,17 +184,23 @@ VehicleConfig load_vehicle_config(const std::filesystem::path& file) {
     const auto& table = config::section(file, root, name);
     auto known = config::read_toml_fields(file, table, name, fields(), c);
     if (name == "executive") {
-      known.insert(known.end(), {"rate_source", "control_law"});
+      known.insert(known.end(), {"rate_source", "inertial_node", "control_law"});
       c.rate_source = second_of_two_names(file, table, "rate_source", "navigation", "inertial")
                           ? RateSource::inertial
                           : RateSource::navigation;
+      const auto& node = config::require_key(file, table, "executive", "inertial_node");
+      const auto inertial_node = node.value<bool>();
+      if (!node.is_boolean() || !inertial_node)
+        throw ConfigError(fmt::format("{}: executive.inertial_node: expected true or false, got a {}",
+                                      config::at(file, node), config::type_name(node)));
+      c.inertial_node = *inertial_node;
       c.control_law = second_of_two_names(file, table, "control_law", "profile", "report")
                           ? ControlLaw::report
                           : ControlLaw::profile;
     }
     config::reject_unknown_keys(file, table, name, known);
   }
-  check_channels_unique(c, file.string());
+  validate(c, file.string());
   return c;
 }
 

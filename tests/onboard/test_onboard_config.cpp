@@ -195,6 +195,20 @@ TEST_F(VehicleConfigFiles, RateSourceIsOneOfTwoNames) {
               HasSubstr("expected \"navigation\" or \"inertial\", got \"gps\""));
 }
 
+TEST_F(VehicleConfigFiles, TheInertialNodeIsABooleanAndInertialRatesNeedIt) {
+  const auto file = toml_with("inertial_node = true", "inertial_node = false");
+  EXPECT_FALSE(load_vehicle_config(file).inertial_node);
+  EXPECT_THAT(toml_error("inertial_node = true", "inertial_node = 1"),
+              AllOf(HasSubstr("executive.inertial_node"), HasSubstr("expected true or false, got a")));
+  const auto both = write(
+      "vehicle.toml",
+      tests::replaced(tests::replaced(read_text(source_dir / "config/vehicle.toml"),
+                                      "inertial_node = true", "inertial_node = false"),
+                      "rate_source = \"navigation\"", "rate_source = \"inertial\""));
+  EXPECT_THAT(error_of([&] { load_vehicle_config(both); }),
+              HasSubstr("executive.rate_source is \"inertial\" but executive.inertial_node is false"));
+}
+
 TEST_F(VehicleConfigFiles, UnreadableAndMalformedFilesAreNamed) {
   EXPECT_THAT(error_of([&] { load_vehicle_config(dir_ / "absent.toml"); }),
               AllOf(HasSubstr("absent.toml"), HasSubstr("cannot open")));

@@ -76,6 +76,26 @@ TEST_F(DeviceLogTest, EachReadingAndOutputIsLoggedAtTheCycleTime) {
   EXPECT_EQ(log::read_stream(path, "onboard.dacs").at(0).values, (std::vector<double>{-1, 0, 2047}));
 }
 
+TEST_F(DeviceLogTest, EachCommandIsLoggedWithItsModeAtTheCycleTime) {
+  const std::string path = (dir_ / "onboard.fflog").string();
+  testing::FakeVehicle vehicle;
+  LockstepClock clock;
+  {
+    log::Writer writer(path, "flatfloor-onboard");
+    DeviceLog device_log(writer, vehicle.devices, nullptr, clock, 100ms);
+    clock.advance_to(2s);
+    device_log.record(Command{0.5, 1.0, -2.0, 0.1, 0.2, 0.3, CommandMode::position});
+    clock.advance_to(2100ms);
+    device_log.record(Command{0.0, -1.25, 0.0, 0.0, 0.0, 0.0, CommandMode::ace});
+  }
+  const auto commands = log::read_stream(path, "onboard.command");
+  ASSERT_EQ(commands.size(), 2u);
+  EXPECT_EQ(commands[0].t_ns, 2'000'000'000);
+  EXPECT_EQ(commands[0].values, (std::vector<double>{1, 0.5, 1.0, -2.0, 0.1, 0.2, 0.3}));
+  EXPECT_EQ(commands[1].t_ns, 2'100'000'000);
+  EXPECT_EQ(commands[1].values, (std::vector<double>{2, 0.0, -1.25, 0, 0, 0, 0}));
+}
+
 TEST_F(DeviceLogTest, AFailedReadingIsNotLogged) {
   const std::string path = (dir_ / "onboard.fflog").string();
   testing::FakeVehicle vehicle;

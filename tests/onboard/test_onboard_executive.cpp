@@ -182,6 +182,7 @@ TEST_F(ExecutiveCycle, AnUnknownModeIsPositionControlAndCounted) {
 
 TEST_F(ExecutiveCycle, AnAceFiringLoadsOnceWhileItRepeatsAndStopsTheMotors) {
   const Command fire{0.0, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  vehicle_.inertial.samples.count = 6;
   auto t = cycle(fire);
   EXPECT_EQ(t.hold, Hold::none);
   EXPECT_EQ(vehicle_.journal, (Journal{"dacs", "load"}));
@@ -193,8 +194,37 @@ TEST_F(ExecutiveCycle, AnAceFiringLoadsOnceWhileItRepeatsAndStopsTheMotors) {
   EXPECT_EQ(vehicle_.counters.loads, 1);
 }
 
+// The calibration's data: an ACE cycle without a complete inertial reading fires nothing.
+TEST_F(ExecutiveCycle, AnAceFiringNeedsTheInertialReadingAndPositionControlDoesNot) {
+  vehicle_.inertial.samples.count = 0;  // the node's samples of this cycle did not all arrive
+  const Command fire{0.0, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  auto t = cycle(fire);
+  EXPECT_EQ(t.hold, Hold::not_ready);
+  EXPECT_EQ(t.flag, Flag::not_ready);
+  EXPECT_EQ(vehicle_.counters.loads, 0);
+  t = cycle(position_x(0.15));
+  EXPECT_EQ(t.hold, Hold::none) << "navigation rates: the inertial reading is only recorded";
+  EXPECT_EQ(vehicle_.counters.loads, 1);
+  vehicle_.inertial.status = DeviceStatus::failure;
+  t = cycle(position_x(0.15));
+  EXPECT_EQ(t.flag, Flag::hardware_failure) << "a failed node is a failure whoever needs it";
+}
+
+TEST(Executive, WithoutAnInertialNodeItIsNeverRead) {
+  auto c = simple_vehicle();
+  c.inertial_node = false;
+  Executive executive(c);
+  FakeVehicle vehicle;
+  vehicle.inertial.status = DeviceStatus::failure;  // not read, so not noticed
+  const Command fire{0.0, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  const auto t = executive.major_cycle(&fire, vehicle.devices);
+  EXPECT_EQ(t.flag, Flag::ok);
+  EXPECT_EQ(vehicle.counters.loads, 1);
+}
+
 TEST_F(ExecutiveCycle, AnAceFiringItCannotFireHoldsAndIsCounted) {
   const Command both{0.5, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  vehicle_.inertial.samples.count = 6;
   const auto t = cycle(both);
   EXPECT_EQ(t.hold, Hold::no_command);
   EXPECT_EQ(t.unknown_modes, 1u);

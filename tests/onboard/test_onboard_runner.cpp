@@ -153,7 +153,7 @@ class OnboardRunner : public ::testing::Test {
     transport_ = std::make_unique<SerialTransport>(link::SerialConfig{pty_.slave_name()}, 10ms);
     result_ = std::async(std::launch::async, [this] {
       return run_onboard(RunContext{vehicle_, link_, *transport_, fake_.devices, clock_,
-                                    &terminate_, log_, cycle_start_});
+                                    &terminate_, log_, cycle_start_, recorder_});
     });
   }
   // Lets the executive's clock run one major cycle and waits until the cycle is over; then the
@@ -193,6 +193,7 @@ class OnboardRunner : public ::testing::Test {
   std::atomic<bool> terminate_{false};
   std::ostringstream log_;
   CycleStart* cycle_start_ = nullptr;
+  CommandRecorder* recorder_ = nullptr;
   std::unique_ptr<SerialTransport> transport_;
   std::future<RunResult> result_;
 };
@@ -325,6 +326,34 @@ TEST_F(OnboardRunner, TheDeviceSetBeginsEveryMajorCycleBeforeTheExecutive) {
   mainframe_.send(link::Stop{});
   EXPECT_EQ(last_cycle(), RunResult::stopped);
   EXPECT_EQ(fake_.journal, safe_outputs);  // no cycle after the stop
+}
+
+// The commands the executive takes, for the log: one per cycle that brought one, before the
+// cycle's outputs.
+TEST_F(OnboardRunner, EachCommandTakenIsRecordedBeforeItsCycle) {
+  struct Recorder final : CommandRecorder {
+    explicit Recorder(Journal& journal) : journal(journal) {}
+    void record(const Command& c) override {
+      journal.push_back("command");
+      commands.push_back(c);
+    }
+    Journal& journal;
+    std::vector<Command> commands;
+  } recorder(fake_.journal);
+  recorder_ = &recorder;
+  hello();
+  cycle();
+  EXPECT_TRUE(recorder.commands.empty());
+  const Command ace{0.0, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  fake_.inertial.samples.count = 6;
+  mainframe_.send(ace);
+  cycle();
+  EXPECT_EQ(fake_.journal, (Journal{"command", "dacs", "load"}));
+  cycle();  // silence: nothing taken, nothing recorded
+  ASSERT_EQ(recorder.commands.size(), 1u);
+  EXPECT_EQ(recorder.commands[0], ace);
+  mainframe_.send(link::Stop{});
+  EXPECT_EQ(last_cycle(), RunResult::stopped);
 }
 
 TEST_F(OnboardRunner, AbortLeavesEveryActuatorSafeAndExitsNonZero) {

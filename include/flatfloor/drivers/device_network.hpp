@@ -26,7 +26,7 @@ namespace flatfloor::drivers {
 struct NetworkConfig {
   NodeIds nodes;
   bool motors = true;    // DAC and resolver nodes present (DOF > 3)
-  bool inertial = true;  // sampler present (RateSource::inertial)
+  bool inertial = true;  // sampler present (VehicleConfig::inertial_node)
   std::size_t inertial_samples = 6;  // per major cycle (GYRBUF: 3 x 6)
   std::chrono::nanoseconds heartbeat_period{std::chrono::milliseconds(100)};
   // A node is lost when no heartbeat came for this many periods (CANopen's consumer time). A

@@ -1,8 +1,11 @@
 #pragma once
-// flatfloor-onboard --log: what the executive read from and wrote to its devices, every major
-// cycle, in the run log (docs/log.md). A decorator on the device boundary: the executive does not
-// know, and the same streams come from the vehicle on hardware and from a simulation, so the
-// calibration tool (docs/calibration.md) reads either. Streams, each sample at the cycle's time:
+// flatfloor-onboard --log: the commands the executive took and what it read from and wrote to its
+// devices, every major cycle, in the run log (docs/log.md). A decorator on the device boundary
+// and a recorder of the commands: the executive does not know, and the same streams come from
+// the vehicle on hardware and from a simulation, so the calibration tool (docs/calibration.md)
+// reads either. Streams, each sample at the cycle's time:
+//   onboard.command     mode, yaw, x, y, z, pitch, roll  each command taken; mode 0 rate,
+//                       1 position, 2 ACE; values in rad and m (rate: per s; ACE: firing s)
 //   onboard.inertial    gyro, accel_x, accel_y [count]  each sample, spread over the last period
 //   onboard.navigation  x, y, heading [count]
 //   onboard.resolvers   z, pitch, roll [count]
@@ -20,7 +23,7 @@
 
 namespace flatfloor::onboard {
 
-class DeviceLog final : public CycleStart {
+class DeviceLog final : public CycleStart, public CommandRecorder {
  public:
   // `next` is the device set's own cycle start (nullptr if none). The writer, devices and clock
   // outlive this.
@@ -31,6 +34,7 @@ class DeviceLog final : public CycleStart {
 
   Devices& devices() { return devices_; }
   void begin_cycle() override;
+  void record(const Command& command) override;
 
  private:
   std::int64_t now() { return clock_.now().count(); }
@@ -86,7 +90,7 @@ class DeviceLog final : public CycleStart {
   CycleStart* next_;
   CycleClock& clock_;
   std::chrono::nanoseconds period_;
-  log::StreamId inertial_id_, navigation_id_, resolvers_id_, counters_id_, dacs_id_;
+  log::StreamId command_id_, inertial_id_, navigation_id_, resolvers_id_, counters_id_, dacs_id_;
   Counters counters_{*this};
   Dacs dacs_{*this};
   Resolvers resolvers_{*this};

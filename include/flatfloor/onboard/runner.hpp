@@ -57,6 +57,16 @@ class CycleStart {
   ~CycleStart() = default;
 };
 
+// Whoever records the commands the executive takes, one per major cycle that brought one, before
+// the cycle runs (flatfloor-onboard --log: the ACE runs' markers come from them on hardware).
+class CommandRecorder {
+ public:
+  virtual void record(const Command& command) = 0;
+
+ protected:
+  ~CommandRecorder() = default;
+};
+
 struct RunContext {
   const VehicleConfig& vehicle;      // validated, and agreeing with `link` (config_mismatch)
   const link::LinkConfig& link;
@@ -66,6 +76,7 @@ struct RunContext {
   const std::atomic<bool>* terminate = nullptr;  // set by a signal handler
   std::ostream& log;                 // one line per event: refusal, stop, abort, failure
   CycleStart* cycle_start = nullptr;
+  CommandRecorder* commands = nullptr;
 };
 
 // Runs until stop, abort, hardware failure, refusal or termination. The executive is built before

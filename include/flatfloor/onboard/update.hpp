@@ -10,7 +10,7 @@ namespace flatfloor::onboard {
 struct Readings {
   NavigationFix navigation;
   ResolverCounts resolvers{};
-  InertialSamples inertial;  // read only with RateSource::inertial
+  InertialSamples inertial;  // read when the vehicle has an inertial node; used with RateSource::inertial
 };
 
 // Positions from the navigation system and the resolvers, calibrated. Rates: Z, pitch and roll

@@ -83,6 +83,12 @@ struct VehicleConfig {
   std::array<double, motor_count> stopped_rate{0.005, 0.005, 0.005};
   int link_watchdog_cycles = 3;       // K: major cycles without a valid command -> safe hold
   RateSource rate_source = RateSource::navigation;
+  // The gyro and accelerometer node is on the bus (TOM-B carries them, ch. 1): the executive
+  // reads it every major cycle and waits for it at the cycle's start. Its reading holds the
+  // vehicle only when something needs it: the inertial rates, or an ACE firing, whose record is
+  // the calibration's data (docs/calibration.md). Without it the rates must come from the
+  // navigation.
+  bool inertial_node = true;
   ControlLaw control_law = ControlLaw::profile;
 
   bool operator==(const VehicleConfig&) const = default;
@@ -104,8 +110,9 @@ void apply_calibration(VehicleConfig& config, const std::filesystem::path& fragm
 // The executive settings keep their defaults.
 VehicleConfig load_initom_dat(const std::filesystem::path& file);
 
-// Throws ConfigError naming `source` if any value is NaN, infinite or out of range, or if a
-// JETBUF channel appears twice in the firing tables.
+// Throws ConfigError naming `source` if any value is NaN, infinite or out of range, if a JETBUF
+// channel appears twice in the firing tables, or if the rates come from an inertial node the
+// vehicle does not have.
 void validate(const VehicleConfig& config, const std::string& source);
 
 // ACC(1), ACC(2): acceleration of the base with all thrusters along body X (Y) firing the same

@@ -57,7 +57,7 @@ class CanDeviceSet final : public DeviceSet {
   static drivers::NetworkConfig network_config(const VehicleConfig& vehicle) {
     drivers::NetworkConfig c;
     c.motors = vehicle.dof > 3;
-    c.inertial = vehicle.rate_source == RateSource::inertial;
+    c.inertial = vehicle.inertial_node;
     // The watchdog runs only at collect, once a major cycle: a heartbeat a cycle makes
     // heartbeat_tolerance 2.5 mean "lost at the third collect without one". The nodes must be
     // configured with the same period (flatfloor-can-devices node --heartbeat-ms: 100 by default,

@@ -35,6 +35,10 @@ DeviceLog::DeviceLog(log::Writer& writer, Devices& devices, CycleStart* next, Cy
       next_(next),
       clock_(clock),
       period_(period),
+      command_id_(writer.declare({"onboard.command",
+                                  {{"mode", ""}, {"yaw", ""}, {"x", ""}, {"y", ""}, {"z", ""},
+                                   {"pitch", ""}, {"roll", ""}},
+                                  false})),
       inertial_id_(writer.declare(counts_stream("onboard.inertial", {"gyro", "accel_x", "accel_y"}))),
       navigation_id_(writer.declare(counts_stream("onboard.navigation", {"x", "y", "heading"}))),
       resolvers_id_(writer.declare(counts_stream("onboard.resolvers", {"z", "pitch", "roll"}))),
@@ -44,6 +48,13 @@ DeviceLog::DeviceLog(log::Writer& writer, Devices& devices, CycleStart* next, Cy
 void DeviceLog::begin_cycle() {
   writer_.flush();
   if (next_ != nullptr) next_->begin_cycle();
+}
+
+void DeviceLog::record(const Command& c) {
+  // The units depend on the mode (rad and m, per s in rate mode, s of firing in ACE mode).
+  writer_.write(command_id_, now(),
+                std::array<double, 7>{static_cast<double>(c.mode), c.yaw, c.x, c.y, c.z, c.pitch,
+                                      c.roll});
 }
 
 void DeviceLog::log_counts(const JetBuffer& counts) {

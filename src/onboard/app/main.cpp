@@ -56,8 +56,9 @@ RunResult run_in_lockstep(const Options& o, const RunContext& context, SerialTra
                           LockstepClock& clock, const DeviceSet& devices) {
   sim::Follower follower(sim::parse_endpoint(o.lockstep, "--lockstep"));
   LockstepSerial link(serial, std::chrono::seconds(10));
-  const RunContext in_lockstep{context.vehicle, context.link,  link,        context.devices,
-                               context.clock,   context.terminate, context.log, context.cycle_start};
+  const RunContext in_lockstep{context.vehicle, context.link,      link,
+                               context.devices, context.clock,     context.terminate,
+                               context.log,     context.cycle_start, context.commands};
   std::promise<void> started;
   std::atomic<bool> finished{false};
   RunResult result = RunResult::terminated;
@@ -159,8 +160,9 @@ int run(const Options& o) {
   }
   Devices& driven = device_log ? device_log->devices() : devices->devices();
   CycleStart* cycle_start = device_log ? static_cast<CycleStart*>(device_log.get()) : devices.get();
-  const RunContext context{vehicle, link_config, *transport, driven, clock,
-                           &terminate_requested, std::cerr, cycle_start};
+  const RunContext context{vehicle,   link_config,          *transport, driven,
+                           clock,     &terminate_requested, std::cerr,  cycle_start,
+                           device_log.get()};
   const RunResult result = lockstep
                                ? run_in_lockstep(o, context, *serial, lockstep_clock, *devices)
                                : run_onboard(context);
@@ -196,8 +198,8 @@ int main(int argc, char** argv) {
                                                          "(1..99)");
   app.add_flag("--mlockall", o.realtime.lock_memory, "lock every page in memory (mlockall)");
   app.add_option("--cpu", o.realtime.cpu, "pin the process to this CPU");
-  app.add_option("--log", o.log, "write what the executive read from and wrote to its devices "
-                                 "to this new run log (docs/log.md)");
+  app.add_option("--log", o.log, "write the commands the executive took and what it read from "
+                                 "and wrote to its devices to this new run log (docs/log.md)");
   app.add_option("--lockstep", o.lockstep, "NAME:IN_FD:OUT_FD: the plant's clock through these "
                                            "pipes (docs/simulation.md)");
   app.add_option("--lockstep-input", o.lockstep_input, "with --lockstep: the peer total that "

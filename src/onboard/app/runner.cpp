@@ -181,7 +181,9 @@ RunResult run_onboard(const RunContext& c) {
     if (uplink.stop()) return finish(RunResult::stopped);
 
     if (c.cycle_start != nullptr) c.cycle_start->begin_cycle();
-    const Telemetry telemetry = executive.major_cycle(uplink.take_command(), c.devices);
+    const Command* command = uplink.take_command();
+    if (command != nullptr && c.commands != nullptr) c.commands->record(*command);
+    const Telemetry telemetry = executive.major_cycle(command, c.devices);
     const auto down = downlink_telemetry(telemetry, loop.overruns(),
                                          session.counters() + c.transport.framing());
     // Telemetry always encodes (out-of-range values saturate and are flagged).
