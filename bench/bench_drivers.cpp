@@ -21,6 +21,8 @@
 
 namespace {
 
+constexpr int samples_per_cycle = 6;  // what the sampler takes between SYNCs (GYRBUF: 3 x 6)
+
 using namespace flatfloor;
 using namespace std::chrono_literals;
 
@@ -66,7 +68,7 @@ void BM_MajorCycleLoopback(benchmark::State& state) {
   for (auto _ : state) {
     now += config.heartbeat_period;
     for (auto* n : nodes) n->advance(config.heartbeat_period);
-    for (std::size_t s = 0; s < config.inertial_samples; ++s) inertial.add_sample({1, 2, 3});
+    for (int s = 0; s < samples_per_cycle; ++s) inertial.add_sample({1, 2, 3});
     net.sync();
     benchmark::DoNotOptimize(net.collect(20ms));
     net.devices().counters.load(jets);
@@ -81,10 +83,9 @@ BENCHMARK(BM_MajorCycleLoopback);
 // output, resolver angles, 6 samples, the fix); a worst-case LDCTR of all 40 channels (20
 // frames); the DAC write and its echo; the five heartbeats (period = major cycle).
 int major_cycle_bits(int load_frames) {
-  const drivers::NetworkConfig c;
   int bits = drivers::worst_case_bits(1);                                     // SYNC
   bits += drivers::worst_case_bits(8) + 2 * drivers::worst_case_bits(7);     // CTR, DAC, RES
-  bits += static_cast<int>(c.inertial_samples) * drivers::worst_case_bits(8);  // IMU_SAMPLE
+  bits += samples_per_cycle * drivers::worst_case_bits(8);                   // IMU_SAMPLE
   bits += drivers::worst_case_bits(7);                                       // NAV_FIX
   bits += load_frames * drivers::worst_case_bits(6);                         // CTR_LOAD
   bits += drivers::worst_case_bits(6) + drivers::worst_case_bits(7);         // DAC_SET + echo

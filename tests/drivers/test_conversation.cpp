@@ -132,7 +132,7 @@ TEST_F(Conversation, ResolverUnwrapPastTheInt32RangeWrapsModulo2To32) {
 }
 #endif
 
-TEST_F(Conversation, SamplerDeliversSixSamplesPerChannelAndAMissingOneIsNotReady) {
+TEST_F(Conversation, SamplerDeliversSixSamplesPerChannelAndNoneIsNotReady) {
   ASSERT_TRUE(world->cycle());
   onboard::InertialSamples samples;
   ASSERT_EQ(devices().inertial.read(samples), DeviceStatus::ok);
@@ -142,9 +142,15 @@ TEST_F(Conversation, SamplerDeliversSixSamplesPerChannelAndAMissingOneIsNotReady
     EXPECT_EQ(samples.channel[1][s], 10.0 + static_cast<double>(s));
     EXPECT_EQ(samples.channel[2][s], -20.0 - static_cast<double>(s));
   }
+  // The sampler's clock drifts against the executive's: one sample more or less is a cycle too.
   world->config.feed_samples = false;
-  for (int s = 0; s < 5; ++s) world->inertial.add_sample({1, 2, 3});
-  EXPECT_FALSE(world->cycle()) << "a sample missing at the deadline";
+  for (const std::size_t taken : {5U, 7U}) {
+    for (std::size_t s = 0; s < taken; ++s) world->inertial.add_sample({1, 2, 3});
+    ASSERT_TRUE(world->cycle());
+    ASSERT_EQ(devices().inertial.read(samples), DeviceStatus::ok);
+    EXPECT_EQ(samples.count, taken);
+  }
+  EXPECT_FALSE(world->cycle()) << "no sample at the deadline";
   EXPECT_EQ(devices().inertial.read(samples), DeviceStatus::not_ready);
   EXPECT_EQ(counters().incomplete_cycles, 1U);
   EXPECT_EQ(world->net.fault(), Fault::none) << "degraded (FLAG 1), not failed";

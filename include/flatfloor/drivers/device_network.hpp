@@ -27,7 +27,6 @@ struct NetworkConfig {
   NodeIds nodes;
   bool motors = true;    // DAC and resolver nodes present (DOF > 3)
   bool inertial = true;  // sampler present (VehicleConfig::inertial_node)
-  std::size_t inertial_samples = 6;  // per major cycle (GYRBUF: 3 x 6)
   std::chrono::nanoseconds heartbeat_period{std::chrono::milliseconds(100)};
   // A node is lost when no heartbeat came for this many periods (CANopen's consumer time). A
   // heartbeat is stamped when the host handles it (in collect), so with the period equal to the
@@ -126,8 +125,8 @@ class DeviceNetwork {
   using Waiter = std::function<bool(std::chrono::milliseconds)>;
 
   // Sets the bus's filters (the nodes' identifiers) and error mask (every class). Throws
-  // std::invalid_argument for inertial_samples outside 1..16, a non-positive heartbeat period, or
-  // a node ID outside 1..127 or given to two nodes.
+  // std::invalid_argument for a non-positive heartbeat period, or a node ID outside 1..127 or
+  // given to two nodes.
   DeviceNetwork(can::Bus& bus, const NetworkConfig& config, Clock clock, Waiter waiter = {});
   DeviceNetwork(const DeviceNetwork&) = delete;
   DeviceNetwork& operator=(const DeviceNetwork&) = delete;
@@ -216,8 +215,10 @@ class DeviceNetwork {
   std::array<std::uint16_t, onboard::motor_count> last_angle_{};
   std::array<std::int64_t, onboard::motor_count> resolver_counts_{};
   // Sampler: this cycle's samples, one bit per index received.
+  bool have_samples() const;
   onboard::InertialSamples samples_;
   std::uint32_t sample_bits_ = 0;
+  bool samples_disagree_ = false;
   // Navigation.
   bool have_fix_ = false;
   bool fix_valid_ = false;

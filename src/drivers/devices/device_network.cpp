@@ -30,8 +30,6 @@ const char* to_string(Fault f) {
 DeviceNetwork::DeviceNetwork(can::Bus& bus, const NetworkConfig& config, Clock clock,
                              Waiter waiter)
     : bus_(bus), config_(config), clock_(std::move(clock)), waiter_(std::move(waiter)) {
-  if (config_.inertial_samples < 1 || config_.inertial_samples > onboard::max_inertial_samples)
-    throw std::invalid_argument("NetworkConfig: inertial_samples must be 1..16");
   if (config_.heartbeat_period <= std::chrono::nanoseconds{} || config_.heartbeat_tolerance < 1.0)
     throw std::invalid_argument(
         "NetworkConfig: heartbeat_period must be positive and heartbeat_tolerance at least 1");
@@ -106,14 +104,19 @@ void DeviceNetwork::sync() {
   dac_written_at_sync_ = dac_written_;
   have_counter_status_ = have_dac_output_ = have_resolvers_ = have_fix_ = false;
   sample_bits_ = 0;
+  samples_disagree_ = false;
   samples_ = {};
   send(encode_sync(sync_));
 }
 
+bool DeviceNetwork::have_samples() const {
+  return samples_.count != 0 && !samples_disagree_ &&
+         sample_bits_ == (1U << samples_.count) - 1U;
+}
+
 bool DeviceNetwork::cycle_complete() const {
-  const auto all_samples = (1U << config_.inertial_samples) - 1U;
   return have_counter_status_ && have_fix_ && (!config_.motors || (have_dac_output_ && have_resolvers_)) &&
-         (!config_.inertial || sample_bits_ == all_samples);
+         (!config_.inertial || have_samples());
 }
 
 bool DeviceNetwork::collect(std::chrono::milliseconds timeout) {
@@ -291,11 +294,16 @@ void DeviceNetwork::handle_inertial(std::uint32_t code, const can::Frame& f) {
   }
   InertialSample s;
   if (!count(decode_inertial_sample(f, s)) || !current(s.sync)) return;
-  // A cycle with another number of samples than configured is incomplete, not wrong data.
-  if (s.count != config_.inertial_samples) return;
+  // The sampler runs on its own clock: a cycle holds as many samples as it took since the last
+  // SYNC, usually NSAMP (GYRBUF's 6), one more or less when the clocks drift. Frames of one SYNC
+  // that disagree on the count leave the cycle incomplete.
+  if (samples_.count != 0 && s.count != samples_.count) {
+    samples_disagree_ = true;
+    return;
+  }
   for (std::size_t c = 0; c < s.value.size(); ++c) samples_.channel[c][s.index] = s.value[c];
   sample_bits_ |= 1U << s.index;
-  samples_.count = config_.inertial_samples;
+  samples_.count = s.count;
 }
 
 void DeviceNetwork::handle_navigation(std::uint32_t code, const can::Frame& f) {
@@ -395,8 +403,7 @@ DeviceStatus CanResolvers::read(onboard::ResolverCounts& counts) {
 }
 
 DeviceStatus CanInertialSampler::read(onboard::InertialSamples& samples) {
-  const auto all = (1U << net_.config_.inertial_samples) - 1U;
-  const bool have = net_.sample_bits_ == all;
+  const bool have = net_.have_samples();
   if (have) samples = net_.samples_;
   return net_.reading(have);
 }

@@ -24,6 +24,7 @@ using namespace std::chrono_literals;
 
 struct UdpWorld {
   static constexpr auto period = 100ms;
+  static constexpr std::int16_t samples_per_cycle = 6;  // GYRBUF: 3 x 6
 
   can::testing::Address address = can::testing::fresh_address();
   NetworkConfig config;
@@ -71,7 +72,7 @@ struct UdpWorld {
     ++k;
     const auto deadline = k * std::chrono::nanoseconds(period);
     if (deadline > now) advance(deadline - now);
-    for (std::int16_t s = 0; s < static_cast<std::int16_t>(config.inertial_samples); ++s) {
+    for (std::int16_t s = 0; s < samples_per_cycle; ++s) {
       inertial.add_sample({s, static_cast<std::int16_t>(10 + s), static_cast<std::int16_t>(-s)});
     }
     net.sync();
@@ -90,7 +91,7 @@ TEST(UdpConversation, CyclesWritesAndReadBacksOverRealSockets) {
   EXPECT_EQ(fix.x, 1234.0);
   onboard::InertialSamples samples;
   ASSERT_EQ(world.net.devices().inertial.read(samples), onboard::DeviceStatus::ok);
-  EXPECT_EQ(samples.count, world.config.inertial_samples);
+  EXPECT_EQ(samples.count, static_cast<std::size_t>(UdpWorld::samples_per_cycle));
 
   const onboard::DacCounts counts{100, -2047, 2047};
   ASSERT_EQ(world.net.devices().dacs.set(counts), onboard::DeviceStatus::ok);
