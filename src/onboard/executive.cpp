@@ -57,10 +57,10 @@ DeviceStatus Executive::read_devices(Devices& devices) {
     const auto n = readings_.inertial.count;
     if (inertial == DeviceStatus::ok && (n == 0 || n > max_inertial_samples))
       inertial = DeviceStatus::not_ready;
-    // An ACE firing's record is the calibration's data: a cycle without it is no ACE cycle.
-    const bool needed = config_.rate_source == RateSource::inertial ||
-                        (have_command_ && command_.mode == CommandMode::ace);
-    if (needed || inertial == DeviceStatus::failure) status = worst(status, inertial);
+    // Read for the record (flatfloor-onboard --log, the ACE runs' data) whatever the rate
+    // source; only the inertial rates need it.
+    if (config_.rate_source == RateSource::inertial || inertial == DeviceStatus::failure)
+      status = worst(status, inertial);
   }
   return status;
 }
@@ -97,7 +97,16 @@ Telemetry Executive::major_cycle(const Command* command, Devices& devices) {
     return finish(telemetry, Hold::hardware_failure, devices);
   }
   ++cycles_since_reading_;
-  if (status == DeviceStatus::not_ready) return finish(telemetry, Hold::not_ready, devices);
+  if (status == DeviceStatus::not_ready) {
+    if (!firing_ace(command_ok)) return finish(telemetry, Hold::not_ready, devices);
+    // An ACE firing is open loop and bounded by its one load: a reading missed leaves a gap in
+    // the calibration's record, no reason to cut the firing (the watchdog and a failure still
+    // do). Nothing new is loaded until the readings are back.
+    ++totals_.not_ready;
+    telemetry = finish(telemetry, Hold::none, devices);
+    telemetry.flag = Flag::not_ready;
+    return telemetry;
+  }
   const auto updated = update_state(state_, seeded_, readings_,
                                     cycles_since_reading_ * config_.major_cycle, config_);
   if (!finite(updated)) return finish(telemetry, Hold::non_finite, devices);
@@ -110,6 +119,11 @@ Telemetry Executive::major_cycle(const Command* command, Devices& devices) {
   if (missed_commands_ >= config_.link_watchdog_cycles)
     return finish(telemetry, Hold::link_watchdog, devices);
   return finish(telemetry, control(devices, telemetry), devices);
+}
+
+bool Executive::firing_ace(bool command_ok) const {
+  return command_ok && have_command_ && command_.mode == CommandMode::ace &&
+         missed_commands_ < config_.link_watchdog_cycles;
 }
 
 // PMAJOR after UPDATE: thrusters first, then motors (ch. 4.3).
@@ -142,9 +156,15 @@ Hold Executive::control(Devices& devices, Telemetry& telemetry) {
 }
 
 // ACE: no control law; a new firing is loaded once, then the counters run on while the same
-// command repeats, and the motors stand still. An ACE command the executive cannot fire (two axes
-// at once, or longer than a down counter) is counted as an unknown mode and holds.
+// command repeats, and the motors stand still. Coming from control, the thrusters still firing
+// the control law's last load go off: the ACE run's still period must be still. An ACE command
+// the executive cannot fire (two axes at once, or longer than a down counter) is counted as an
+// unknown mode and holds.
 Hold Executive::ace_firing(Devices& devices, Telemetry& telemetry) {
+  if (!ace_has_loaded_ && devices.counters.all_off() == DeviceStatus::failure) {
+    aborted_ = true;
+    return Hold::hardware_failure;
+  }
   if (config_.dof > 3) {
     if (devices.dacs.set(DacCounts{}) == DeviceStatus::failure) {
       aborted_ = true;

@@ -96,6 +96,36 @@ TEST_F(DeviceLogTest, EachCommandIsLoggedWithItsModeAtTheCycleTime) {
   EXPECT_EQ(commands[1].values, (std::vector<double>{2, 0.0, -1.25, 0, 0, 0, 0}));
 }
 
+// In real time a cycle wakes late now and then and the nodes' answers take a while: the readings
+// belong to the cycle's SYNC, and the samples to the time between two SYNCs, so that the log's
+// times increase and the samples cover the time they were taken in.
+TEST_F(DeviceLogTest, ReadingsTakeTheCycleStartAndSamplesSpreadBetweenTwoStarts) {
+  const std::string path = (dir_ / "onboard.fflog").string();
+  testing::FakeVehicle vehicle;
+  vehicle.inertial.samples.count = 2;
+  LockstepClock clock;
+  {
+    log::Writer writer(path, "flatfloor-onboard");
+    DeviceLog device_log(writer, vehicle.devices, nullptr, clock, 100ms);
+    InertialSamples samples;
+    NavigationFix fix;
+    for (const auto start : {1000ms, 1130ms, 1200ms}) {  // the second cycle woke 30 ms late
+      clock.advance_to(start);
+      device_log.begin_cycle();
+      clock.advance_to(start + 8ms);  // the answers came 8 ms after the SYNC
+      ASSERT_EQ(device_log.devices().inertial.read(samples), DeviceStatus::ok);
+      ASSERT_EQ(device_log.devices().navigation.read(fix), DeviceStatus::ok);
+    }
+  }
+  std::vector<std::int64_t> times;
+  for (const auto& s : log::read_stream(path, "onboard.inertial")) times.push_back(s.t_ns);
+  EXPECT_EQ(times, (std::vector<std::int64_t>{950'000'000, 1'000'000'000, 1'065'000'000,
+                                              1'130'000'000, 1'165'000'000, 1'200'000'000}));
+  const auto nav = log::read_stream(path, "onboard.navigation");
+  ASSERT_EQ(nav.size(), 3u);
+  EXPECT_EQ(nav[1].t_ns, 1'130'000'000);
+}
+
 TEST_F(DeviceLogTest, AFailedReadingIsNotLogged) {
   const std::string path = (dir_ / "onboard.fflog").string();
   testing::FakeVehicle vehicle;

@@ -185,7 +185,7 @@ TEST_F(ExecutiveCycle, AnAceFiringLoadsOnceWhileItRepeatsAndStopsTheMotors) {
   vehicle_.inertial.samples.count = 6;
   auto t = cycle(fire);
   EXPECT_EQ(t.hold, Hold::none);
-  EXPECT_EQ(vehicle_.journal, (Journal{"dacs", "load"}));
+  EXPECT_EQ(vehicle_.journal, (Journal{"all_off", "dacs", "load"}));
   EXPECT_EQ(vehicle_.dacs.written, (DacCounts{0, 0, 0}));
   EXPECT_GT(t.thrusters_fired, 0);
   t = cycle(fire);  // the mainframe sends it again next cycle: the counters run on
@@ -194,20 +194,54 @@ TEST_F(ExecutiveCycle, AnAceFiringLoadsOnceWhileItRepeatsAndStopsTheMotors) {
   EXPECT_EQ(vehicle_.counters.loads, 1);
 }
 
-// The calibration's data: an ACE cycle without a complete inertial reading fires nothing.
-TEST_F(ExecutiveCycle, AnAceFiringNeedsTheInertialReadingAndPositionControlDoesNot) {
+// An ACE run's still period is still: what the control law's last load still fires goes off.
+TEST_F(ExecutiveCycle, EnteringAceFromControlTurnsTheThrustersOff) {
+  vehicle_.inertial.samples.count = 6;
+  cycle(position_x(0.15));
+  ASSERT_NE(vehicle_.counters.remaining, JetBuffer{});
+  const Command coast{0.0, 0.0, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  auto t = cycle(coast);
+  EXPECT_EQ(t.hold, Hold::none);
+  EXPECT_EQ(vehicle_.journal, (Journal{"all_off", "dacs"}));
+  EXPECT_EQ(vehicle_.counters.remaining, JetBuffer{});
+  t = cycle(coast);  // staying in ACE: nothing more to stop
+  EXPECT_EQ(vehicle_.journal, (Journal{"dacs"}));
+}
+
+// The inertial node is read for the record; only the inertial rates need it.
+TEST_F(ExecutiveCycle, TheInertialReadingMissingHoldsOnlyWhenTheRatesComeFromIt) {
   vehicle_.inertial.samples.count = 0;  // the node's samples of this cycle did not all arrive
-  const Command fire{0.0, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
-  auto t = cycle(fire);
-  EXPECT_EQ(t.hold, Hold::not_ready);
-  EXPECT_EQ(t.flag, Flag::not_ready);
-  EXPECT_EQ(vehicle_.counters.loads, 0);
-  t = cycle(position_x(0.15));
+  auto t = cycle(position_x(0.15));
   EXPECT_EQ(t.hold, Hold::none) << "navigation rates: the inertial reading is only recorded";
   EXPECT_EQ(vehicle_.counters.loads, 1);
   vehicle_.inertial.status = DeviceStatus::failure;
   t = cycle(position_x(0.15));
   EXPECT_EQ(t.flag, Flag::hardware_failure) << "a failed node is a failure whoever needs it";
+}
+
+// A late cycle in an ACE firing: FLAG 1 and a gap in the record, the firing runs on.
+TEST_F(ExecutiveCycle, AReadingMissedInAnAceFiringLeavesItRunning) {
+  const Command fire{0.0, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  cycle(fire);
+  ASSERT_EQ(vehicle_.counters.loads, 1);
+  vehicle_.navigation.status = DeviceStatus::not_ready;
+  auto t = cycle(fire);
+  EXPECT_EQ(t.flag, Flag::not_ready);
+  EXPECT_EQ(t.hold, Hold::none);
+  EXPECT_EQ(t.not_ready, 1u);
+  EXPECT_EQ(vehicle_.journal, Journal{}) << "nothing turned off, nothing loaded";
+  EXPECT_NE(vehicle_.counters.remaining, JetBuffer{});
+  const Command other{0.0, -0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  cycle(other);
+  EXPECT_EQ(vehicle_.counters.loads, 1) << "a new firing waits for the readings";
+  vehicle_.navigation.status = DeviceStatus::ok;
+  cycle(other);
+  EXPECT_EQ(vehicle_.counters.loads, 2);
+  // Position control is another matter: not ready holds.
+  vehicle_.navigation.status = DeviceStatus::not_ready;
+  t = cycle(position_x(0.15));
+  EXPECT_EQ(t.hold, Hold::not_ready);
+  EXPECT_EQ(vehicle_.journal, safe_outputs);
 }
 
 TEST(Executive, WithoutAnInertialNodeItIsNeverRead) {

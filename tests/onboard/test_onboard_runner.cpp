@@ -348,7 +348,7 @@ TEST_F(OnboardRunner, EachCommandTakenIsRecordedBeforeItsCycle) {
   fake_.inertial.samples.count = 6;
   mainframe_.send(ace);
   cycle();
-  EXPECT_EQ(fake_.journal, (Journal{"command", "dacs", "load"}));
+  EXPECT_EQ(fake_.journal, (Journal{"command", "all_off", "dacs", "load"}));
   cycle();  // silence: nothing taken, nothing recorded
   ASSERT_EQ(recorder.commands.size(), 1u);
   EXPECT_EQ(recorder.commands[0], ace);

@@ -3,10 +3,11 @@
 // devices, every major cycle, in the run log (docs/log.md). A decorator on the device boundary
 // and a recorder of the commands: the executive does not know, and the same streams come from
 // the vehicle on hardware and from a simulation, so the calibration tool (docs/calibration.md)
-// reads either. Streams, each sample at the cycle's time:
+// reads either. Streams, each sample at the cycle's time (the readings: at its start, its SYNC):
 //   onboard.command     mode, yaw, x, y, z, pitch, roll  each command taken; mode 0 rate,
 //                       1 position, 2 ACE; values in rad and m (rate: per s; ACE: firing s)
-//   onboard.inertial    gyro, accel_x, accel_y [count]  each sample, spread over the last period
+//   onboard.inertial    gyro, accel_x, accel_y [count]  each sample, spread evenly since the last
+//                                                       cycle's start, the last at this one's
 //   onboard.navigation  x, y, heading [count]
 //   onboard.resolvers   z, pitch, roll [count]
 //   onboard.counters    ch1..ch40 [count]               every load; all zero for an all-off
@@ -38,6 +39,7 @@ class DeviceLog final : public CycleStart, public CommandRecorder {
 
  private:
   std::int64_t now() { return clock_.now().count(); }
+  std::int64_t reading_time();
 
   class Counters final : public DownCounters {
    public:
@@ -90,6 +92,9 @@ class DeviceLog final : public CycleStart, public CommandRecorder {
   CycleStart* next_;
   CycleClock& clock_;
   std::chrono::nanoseconds period_;
+  bool cycle_started_ = false;
+  std::int64_t cycle_start_ns_ = 0;
+  std::int64_t previous_start_ns_ = 0;
   log::StreamId command_id_, inertial_id_, navigation_id_, resolvers_id_, counters_id_, dacs_id_;
   Counters counters_{*this};
   Dacs dacs_{*this};

@@ -46,9 +46,17 @@ DeviceLog::DeviceLog(log::Writer& writer, Devices& devices, CycleStart* next, Cy
       dacs_id_(writer.declare(counts_stream("onboard.dacs", {"z", "pitch", "roll"}))) {}
 
 void DeviceLog::begin_cycle() {
+  const std::int64_t t = now();
+  previous_start_ns_ = cycle_started_ ? cycle_start_ns_ : t - period_.count();
+  cycle_start_ns_ = t;
+  cycle_started_ = true;
   writer_.flush();
   if (next_ != nullptr) next_->begin_cycle();
 }
+
+// The nodes answer the cycle's SYNC with what they had then, however long the answers take to
+// arrive; before the first cycle, when they are read.
+std::int64_t DeviceLog::reading_time() { return cycle_started_ ? cycle_start_ns_ : now(); }
 
 void DeviceLog::record(const Command& c) {
   // The units depend on the mode (rad and m, per s in rate mode, s of firing in ACE mode).
@@ -84,20 +92,24 @@ DeviceStatus DeviceLog::Dacs::read_back(DacCounts& counts) { return log_.inner_.
 
 DeviceStatus DeviceLog::Resolvers::read(ResolverCounts& counts) {
   const auto status = log_.inner_.resolvers.read(counts);
-  if (status == DeviceStatus::ok) log_.writer_.write(log_.resolvers_id_, log_.now(), as_doubles(counts));
+  if (status == DeviceStatus::ok)
+    log_.writer_.write(log_.resolvers_id_, log_.reading_time(), as_doubles(counts));
   return status;
 }
 
 DeviceStatus DeviceLog::Inertial::read(InertialSamples& samples) {
   const auto status = log_.inner_.inertial.read(samples);
   if (status != DeviceStatus::ok || samples.count == 0) return status;
-  // The samples were taken across the period that just ended, the last one at its end.
+  // The samples were taken between the last SYNC and this one, evenly spaced, the last at this
+  // SYNC: between the two cycle starts (one period before the first), so that the times
+  // increase however late a cycle woke.
   const auto n = static_cast<std::int64_t>(samples.count);
-  const std::int64_t t = log_.now();
+  const std::int64_t t = log_.reading_time();
+  const std::int64_t span = log_.cycle_started_ ? t - log_.previous_start_ns_ : log_.period_.count();
   for (std::int64_t k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const std::array<double, 3> v{samples.channel[0][i], samples.channel[1][i], samples.channel[2][i]};
-    log_.writer_.write(log_.inertial_id_, t - (n - 1 - k) * log_.period_.count() / n, v);
+    log_.writer_.write(log_.inertial_id_, t - (n - 1 - k) * span / n, v);
   }
   return status;
 }
@@ -105,7 +117,8 @@ DeviceStatus DeviceLog::Inertial::read(InertialSamples& samples) {
 DeviceStatus DeviceLog::Navigation::read(NavigationFix& fix) {
   const auto status = log_.inner_.navigation.read(fix);
   if (status == DeviceStatus::ok)
-    log_.writer_.write(log_.navigation_id_, log_.now(), std::array<double, 3>{fix.x, fix.y, fix.heading});
+    log_.writer_.write(log_.navigation_id_, log_.reading_time(),
+                       std::array<double, 3>{fix.x, fix.y, fix.heading});
   return status;
 }
 
