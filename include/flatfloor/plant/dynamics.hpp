@@ -216,6 +216,18 @@ struct SensedSpan {
   Eigen::Vector2d body_acceleration{0.0, 0.0};
   bool firing = false;
 };
+// What the sensors see over a span that may be integrated in pieces: taken where the span
+// starts, read where it ends (`ticks` >= 1 after the start).
+class SpanSensing {
+ public:
+  explicit SpanSensing(const Dynamics& plant);
+  SensedSpan read(const Dynamics& plant, std::int64_t ticks) const;
+
+ private:
+  BodyState before_;
+  Eigen::Vector2d tilt_before_;
+  std::int64_t thrust_before_;
+};
 // Runs `ticks` (>= 1) and says what the sensors saw.
 SensedSpan advance_sensed(Dynamics& plant, std::int64_t ticks);
 // The ticks of span k (0..n-1) when a major cycle's `ticks` are cut into n near-equal spans

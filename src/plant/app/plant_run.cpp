@@ -51,7 +51,8 @@ PlantRun::PlantRun(const PlantSettings& settings, const std::string& bus,
       ticks_per_cycle_(ticks_per_cycle(period, tick_ns_)),
       samples_(settings.inertial_samples),
       faults_(std::move(faults)),
-      applied_(faults_.size(), false) {
+      applied_(faults_.size(), false),
+      sensing_(dynamics_) {
   if (samples_ > ticks_per_cycle_)
     throw std::invalid_argument("the period has fewer counter ticks than inertial samples");
   if (std::abs(settings.body.counter_tick * 1e9 - static_cast<double>(tick_ns_)) > 1e-3)
@@ -71,6 +72,10 @@ void PlantRun::serve(std::int64_t t_ns) {
     ++frames_;
     if (from_host(f)) ++host_frames_;
     log_.frame(log_base_ns_ + t_ns, f);
+    // The monitor sees a frame before the nodes poll for it: they answer this SYNC with the
+    // cycle it closes.
+    if (synchronous_ && f.id == function::sync && !f.error && !f.extended && !f.remote)
+      on_sync(t_ns);
   });
 }
 
@@ -117,31 +122,32 @@ void PlantRun::note_saturation(const std::array<bool, 3>& saturated, std::size_t
   }
 }
 
-bool PlantRun::step_span() {
+// Part of the open span: the thrusters fire what the counter node holds and count down with it
+// (a dead board's drivers are de-energised).
+void PlantRun::integrate_ticks(std::int64_t ticks, bool cycle_start) {
   apply_faults();
-  log_actuators(span_ == 0);
-  // The thrusters fire what the counter node holds and count down with it; a dead board's
-  // drivers are de-energised.
+  log_actuators(cycle_start);
   dynamics_.follow(counters_dead_ ? CounterLoads{} : nodes_.counters().remaining());
   dynamics_.set_dacs(dacs_dead_ ? DacLoads{} : nodes_.dacs().output());
-
-  const auto ticks = span_ticks(ticks_per_cycle_, samples_, span_);
   const auto before = dynamics_.motors().position;
-  const auto sensed = advance_sensed(dynamics_, ticks);
+  dynamics_.advance_ticks(ticks);
   const auto& after = dynamics_.motors().position;
   for (std::size_t m = 0; m < motor_count; ++m)
     motors_[m] += settings_.body.motors[m].continuous
                       ? std::remainder(after[m] - before[m], 2.0 * std::numbers::pi)
                       : after[m] - before[m];
   now_ns_ += ticks * tick_ns_;
+  open_ticks_ += ticks;
+  nodes_.advance(std::chrono::nanoseconds(ticks * tick_ns_));
+}
 
+void PlantRun::close_span() {
+  const auto sensed = sensing_.read(dynamics_, open_ticks_);
   const auto reading =
       sensors_.sample_inertial(sensed.yaw_rate, sensed.body_acceleration, sensed.firing, sensed.seconds);
   nodes_.inertial().add_sample(reading.raw);
   log_.inertial(log_base_ns_ + now_ns_, reading, sensed.firing);
   note_saturation(reading.saturated, 0);
-  nodes_.advance(std::chrono::nanoseconds(ticks * tick_ns_));
-
   if (dynamics_.tank_empty_at() && !tank_reported_) {
     tank_reported_ = true;
     log_.event(log_base_ns_ + now_ns_, EventCode::tank_empty, dynamics_.propellant_used());
@@ -151,11 +157,16 @@ bool PlantRun::step_span() {
     log_.event(log_base_ns_ + std::llround(dynamics_.collision()->time * 1e9), EventCode::collision,
                static_cast<double>(static_cast<int>(dynamics_.collision()->edge)));
   }
+  sensing_ = SpanSensing(dynamics_);
+  open_ticks_ = 0;
+  ++span_;
+}
 
-  if (++span_ < samples_) return false;
+// What the next SYNC reads: the resolvers and the navigation fix of the base as it is now.
+void PlantRun::close_cycle() {
   span_ = 0;
   ++cycles_;
-  // What the next SYNC reads.
+  cycle_start_ns_ = now_ns_;
   std::array<std::int64_t, motor_count> counts{};
   for (std::size_t m = 0; m < motor_count; ++m)
     counts[m] = std::llround((motors_[m] - settings_.resolvers.offset[m]) / settings_.resolvers.scale[m]);
@@ -171,9 +182,52 @@ bool PlantRun::step_span() {
   }
   log_.navigation(log_base_ns_ + now_ns_, fix);
   log_.state(log_base_ns_ + now_ns_, dynamics_, motors_);
+}
+
+bool PlantRun::step_span() {
+  integrate_ticks(span_ticks(ticks_per_cycle_, samples_, span_), span_ == 0);
+  close_span();
+  if (span_ < samples_) return false;
+  close_cycle();
   serve(now_ns_);
   log_.flush();
   return true;
+}
+
+std::int64_t PlantRun::span_close_ns() const {
+  std::int64_t ticks = 0;
+  for (std::int64_t k = 0; k <= span_; ++k) ticks += span_ticks(ticks_per_cycle_, samples_, k);
+  // Once SYNCs come, the last span waits for the next one, as long again at most (a late
+  // wake-up of the executive; a sample stays near its length); without them (no executive yet,
+  // one stalled, a SYNC lost) the cycles run on by themselves.
+  if (span_ == samples_ - 1 && cycle_began_at_sync_)
+    ticks += span_ticks(ticks_per_cycle_, samples_, span_);
+  return cycle_start_ns_ + ticks * tick_ns_;
+}
+
+void PlantRun::advance_to(std::int64_t t_ns) {
+  const std::int64_t target = t_ns / tick_ns_ * tick_ns_;
+  while (now_ns_ < target) {
+    const std::int64_t close = span_close_ns();
+    const std::int64_t until = std::min(target, close);
+    integrate_ticks((until - now_ns_) / tick_ns_, span_ == 0 && open_ticks_ == 0);
+    if (now_ns_ < close) continue;
+    close_span();
+    if (span_ < samples_) continue;
+    close_cycle();
+    cycle_began_at_sync_ = false;
+    log_.flush();
+  }
+}
+
+void PlantRun::on_sync(std::int64_t t_ns) {
+  advance_to(t_ns);
+  if (open_ticks_ > 0) close_span();
+  // A SYNC in the tick a cycle closed by time finds it closed.
+  if (span_ == 0) return;
+  close_cycle();
+  cycle_began_at_sync_ = true;
+  log_.flush();
 }
 
 void PlantRun::integrate_cycle() {

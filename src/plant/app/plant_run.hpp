@@ -35,15 +35,24 @@ class PlantRun {
 
   // The faults due by now come into force.
   void apply_faults();
-  // Integrates the next sample span; true when it closed a major cycle (the resolvers and the
-  // navigation fix then read the base for the next SYNC).
+  // Lockstep: integrates the next sample span; true when it closed a major cycle (the resolvers
+  // and the navigation fix then read the base for the next SYNC).
   bool step_span();
   void integrate_cycle();
 
+  // Real time (docs/plant.md, "Real time"): the nodes are synchronous, as CANopen's are. Once
+  // set, every SYNC the monitor sees ends the cycle at its tick: the open span closes (so the
+  // sampler sends what it took since the last SYNC) and the resolvers and the navigation fix
+  // read the base then. The spans before the last close by time, and so does the last if the
+  // SYNC is more than a span late.
+  void set_synchronous() { synchronous_ = true; }
+  // Integrates up to `t_ns` (whole ticks): whatever the nodes hold now (a load that has just
+  // come) is in force from here.
+  void advance_to(std::int64_t t_ns);
+  // When the open span closes by time (once SYNCs come, the last one a span after it is due).
+  std::int64_t span_close_ns() const;
+
   std::int64_t now_ns() const { return now_ns_; }  // simulation time
-  std::int64_t next_span_ns() const {
-    return span_ticks(ticks_per_cycle_, samples_, span_) * tick_ns_;
-  }
   std::uint64_t cycles() const { return cycles_; }
   const Dynamics& dynamics() const { return dynamics_; }
   std::uint64_t firings() const { return nodes_.counters().loads(); }
@@ -54,6 +63,10 @@ class PlantRun {
   void flush() { log_.flush(); }
 
  private:
+  void integrate_ticks(std::int64_t ticks, bool cycle_start);
+  void close_span();
+  void close_cycle();
+  void on_sync(std::int64_t t_ns);
   void log_actuators(bool cycle_start);
   void note_saturation(const std::array<bool, 3>& saturated, std::size_t first_channel);
 
@@ -73,7 +86,11 @@ class PlantRun {
   bool nav_lost_ = false;
 
   std::int64_t now_ns_ = 0;
-  std::int64_t span_ = 0;  // the next span of the current cycle
+  std::int64_t span_ = 0;  // the open span of the current cycle
+  std::int64_t open_ticks_ = 0;  // integrated of it so far
+  std::int64_t cycle_start_ns_ = 0;
+  bool synchronous_ = false;
+  bool cycle_began_at_sync_ = false;
   std::uint64_t cycles_ = 0;
   std::uint64_t host_frames_ = 0;
   std::uint64_t frames_ = 0;
@@ -84,6 +101,7 @@ class PlantRun {
   bool collision_reported_ = false;
   // The motors' positions without roll's wrap: the resolvers read the shaft, which turns on.
   std::array<double, motor_count> motors_{};
+  SpanSensing sensing_;  // of the open span
 };
 
 }  // namespace flatfloor::plant

@@ -112,17 +112,18 @@ void run_lockstep(PlantRun& run, const ProcessOptions& o, std::optional<std::int
   }
 }
 
-// Real time: the same spans on CLOCK_MONOTONIC, the nodes served whenever a frame comes.
+// Real time: on CLOCK_MONOTONIC, the base integrated up to each frame as it comes, so that a load
+// fires from the tick it arrived in and a SYNC finds the nodes' readings of that instant.
 void run_realtime(PlantRun& run, Clock::time_point start, std::optional<std::int64_t> duration_ns) {
-  while (!finished(run, duration_ns)) {
-    const auto due = start + std::chrono::nanoseconds(run.now_ns() + run.next_span_ns());
-    while (Clock::now() < due && !stop_requested) {
-      run.serve((Clock::now() - start).count());
-      run.wait(-1, until(due));
-    }
-    run.serve((Clock::now() - start).count());
-    run.step_span();
+  run.set_synchronous();
+  const auto now = [&] { return (Clock::now() - start).count(); };
+  while (!finished(run, duration_ns) && !stop_requested) {
+    const auto due = start + std::chrono::nanoseconds(run.span_close_ns());
+    run.advance_to(now());
+    run.serve(now());
+    if (Clock::now() < due) run.wait(-1, until(due));
   }
+  run.flush();
 }
 
 nlohmann::json summary(const PlantRun& run) {

@@ -326,21 +326,28 @@ void Dynamics::step_motors(double dt) {
   }
 }
 
-SensedSpan advance_sensed(Dynamics& plant, std::int64_t ticks) {
-  const BodyState before = plant.state();
-  const Eigen::Vector2d tilt_before = plant.tilt_velocity();
-  const std::int64_t thrust_before = plant.thrust_ticks();
-  plant.advance_ticks(ticks);
+SpanSensing::SpanSensing(const Dynamics& plant)
+    : before_(plant.state()),
+      tilt_before_(plant.tilt_velocity()),
+      thrust_before_(plant.thrust_ticks()) {}
+
+SensedSpan SpanSensing::read(const Dynamics& plant, std::int64_t ticks) const {
   const BodyState& after = plant.state();
   SensedSpan span;
   span.seconds = static_cast<double>(ticks) * plant.config().counter_tick;
   const Eigen::Vector2d felt =
-      (after.velocity - before.velocity) - (plant.tilt_velocity() - tilt_before);
-  const double turn = std::remainder(after.yaw - before.yaw, 2.0 * pi);
+      (after.velocity - before_.velocity) - (plant.tilt_velocity() - tilt_before_);
+  const double turn = std::remainder(after.yaw - before_.yaw, 2.0 * pi);
   span.yaw_rate = turn / span.seconds;
-  span.body_acceleration = Eigen::Rotation2Dd(-(before.yaw + turn / 2.0)) * felt / span.seconds;
-  span.firing = plant.thrust_ticks() > thrust_before;
+  span.body_acceleration = Eigen::Rotation2Dd(-(before_.yaw + turn / 2.0)) * felt / span.seconds;
+  span.firing = plant.thrust_ticks() > thrust_before_;
   return span;
+}
+
+SensedSpan advance_sensed(Dynamics& plant, std::int64_t ticks) {
+  const SpanSensing sensing(plant);
+  plant.advance_ticks(ticks);
+  return sensing.read(plant, ticks);
 }
 
 std::int64_t span_ticks(std::int64_t ticks, std::int64_t n, std::int64_t k) {
