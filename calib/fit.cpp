@@ -96,27 +96,35 @@ Prepared prepare(const Run& run, const CheckedRun& checked, std::size_t input,
     const bool last = s + 1 == checked.segments.size();
     std::size_t end = k;
     while (end < samples.size() && (samples[end].t < seg.end || last)) ++end;
-    const std::size_t n = end - k;
-    if (n == 0) continue;
-    const std::size_t count = (n + per_bin - 1) / per_bin;
-    for (std::size_t b = 0; b < count; ++b) {
-      const std::size_t k1 = k + b * n / count;
-      const std::size_t k2 = k + (b + 1) * n / count - 1;
-      model::Bin bin;
-      bin.kind = seg.kind;
-      bin.samples = static_cast<double>(k2 - k1 + 1);
-      for (std::size_t i = k1; i <= k2; ++i)
-        for (std::size_t c = 0; c < channel_count; ++c) bin.raw[c] += samples[i].raw[c];
-      for (auto& r : bin.raw) r /= bin.samples;
-      const double ta = k1 > 0 ? samples[k1 - 1].t : samples[k1].t - period;
-      const double tb = samples[k2].t;
-      bin.width = tb - ta;
-      bin.begin = ta;
-      bin.end = tb;
-      d.bins.push_back(bin);
-      times.insert(times.end(), {ta, tb});
+    // A gap (readings missed in a late cycle: their samples are lost) ends a bin: the sample
+    // after it is the mean over its own interval, not over the gap.
+    const auto after_gap = [&](std::size_t i) {
+      return i == 0 || samples[i].t - samples[i - 1].t > 1.5 * period;
+    };
+    while (k < end) {
+      std::size_t stretch = k + 1;
+      while (stretch < end && !after_gap(stretch)) ++stretch;
+      const std::size_t n = stretch - k;
+      const std::size_t count = (n + per_bin - 1) / per_bin;
+      for (std::size_t b = 0; b < count; ++b) {
+        const std::size_t k1 = k + b * n / count;
+        const std::size_t k2 = k + (b + 1) * n / count - 1;
+        model::Bin bin;
+        bin.kind = seg.kind;
+        bin.samples = static_cast<double>(k2 - k1 + 1);
+        for (std::size_t i = k1; i <= k2; ++i)
+          for (std::size_t c = 0; c < channel_count; ++c) bin.raw[c] += samples[i].raw[c];
+        for (auto& r : bin.raw) r /= bin.samples;
+        const double ta = after_gap(k1) ? samples[k1].t - period : samples[k1 - 1].t;
+        const double tb = samples[k2].t;
+        bin.width = tb - ta;
+        bin.begin = ta;
+        bin.end = tb;
+        d.bins.push_back(bin);
+        times.insert(times.end(), {ta, tb});
+      }
+      k = stretch;
     }
-    k = end;
   }
   const double first =
       times.empty() ? samples.front().t : *std::min_element(times.begin(), times.end());

@@ -1,8 +1,11 @@
-// The plant's run log (docs/log.md) as calibration runs: the inertial and navigation samples,
-// the down counters' remaining counts turned into the thrusters' drive, the whole split into
-// runs.
+// A run log (docs/log.md) as calibration runs: the inertial and navigation samples, the down
+// counters turned into the thrusters' drive, the whole split into runs. The log is either the
+// plant's (its streams plant.*) or the on-board executive's (flatfloor-onboard --log, onboard.*):
+// the same raw words, but the plant logs the counters' remaining counts and the executive its
+// loads.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -12,16 +15,34 @@
 
 #include "drive.hpp"
 #include "flatfloor/calib/readers.hpp"
+#include "flatfloor/command.hpp"
 #include "flatfloor/drivers/protocol.hpp"
 #include "flatfloor/log/log.hpp"
 
 namespace flatfloor::calib {
 namespace {
 
-constexpr std::string_view inertial_stream = "plant.inertial";
-constexpr std::string_view navigation_stream = "plant.navigation";
-constexpr std::string_view counters_stream = "plant.counters";
+// What a counter row holds.
+enum class CounterRows {
+  remaining,  // each channel's count left; 0: off
+  loads,      // a load (0: the channel is not loaded and counts on), or all zeros: all off
+};
+
+struct Source {
+  std::string_view whose;  // for messages
+  std::string_view inertial, navigation, counters;
+  CounterRows rows;
+};
+
+constexpr std::array<Source, 2> sources{{
+    {"the plant's", "plant.inertial", "plant.navigation", "plant.counters",
+     CounterRows::remaining},
+    {"the on-board executive's", "onboard.inertial", "onboard.navigation", "onboard.counters",
+     CounterRows::loads},
+}};
+
 constexpr std::string_view marker_stream = "ace.run";
+constexpr std::string_view command_stream = "onboard.command";
 
 // Where a stream's wanted columns are in its samples.
 std::vector<std::size_t> columns_of(const std::string& file, const log::StreamSpec& spec,
@@ -43,15 +64,17 @@ std::vector<std::size_t> columns_of(const std::string& file, const log::StreamSp
 
 struct Counters {
   double t = 0.0;
-  std::array<double, onboard::jet_channel_count> remaining{};
+  std::array<double, onboard::jet_channel_count> counts{};
   std::uint64_t where = 0;
 };
 
-// The drive from the counter node's remaining counts, which the plant logs at each major cycle's
-// start and whenever a load changes them: a channel with n counts left fires for n ticks from
-// then on, unless a later row says otherwise. A channel reloaded as (or just before) its count
-// runs out fires on without a break, so the thrust drop's clock keeps running.
-std::vector<DriveStep> drive_from_counters(const std::string& file,
+// The drive from the counter node's rows. The plant logs the remaining counts at each major
+// cycle's start and whenever a load changes them: a channel with n counts left fires for n ticks
+// from then on, unless a later row says otherwise. The executive logs what it sends: LDCTR "will
+// only load the non-zero table entries", so a load's zero leaves that channel counting on, and
+// only an all-off (all zeros) stops every channel. A channel reloaded as (or just before) its
+// count runs out fires on without a break, so the thrust drop's clock keeps running.
+std::vector<DriveStep> drive_from_counters(const std::string& file, const Source& source,
                                            const std::vector<Counters>& rows,
                                            const LogLayout& layout) {
   struct Edge {
@@ -69,22 +92,27 @@ std::vector<DriveStep> drive_from_counters(const std::string& file,
     edges.push_back({std::min(until[ch], t), ch, false, opened_by[ch]});
     open[ch] = false;
   };
+  const bool loads = source.rows == CounterRows::loads;
   for (const auto& row : rows) {
-    for (std::size_t ch = 0; ch < row.remaining.size(); ++ch) {
-      const double count = row.remaining[ch];
+    const bool all_off =
+        std::all_of(row.counts.begin(), row.counts.end(), [](double n) { return n == 0.0; });
+    for (std::size_t ch = 0; ch < row.counts.size(); ++ch) {
+      const double count = row.counts[ch];
       if (count == 0.0) {
-        close(ch, row.t);
+        if (!loads || all_off) close(ch, row.t);
         continue;
       }
       if (!(count > 0.0 && count <= 65535.0 && count == std::floor(count)))
-        throw InputError(fmt::format("log {}: {} sample {} (t = {:.4f} s): ch{} is {:g}; expected "
-                                     "a whole count 0..65535",
-                                     file, counters_stream, row.where, row.t, ch + 1, count));
+        throw InputError(fmt::format(
+            "log {}: {} sample {} (t = {:.4f} s): ch{} is {:g}; expected {}", file,
+            source.counters, row.where, row.t, ch + 1, count,
+            loads ? "a load of 1..65535 ticks, or 0 for a channel not loaded"
+                  : "a whole count 0..65535"));
       const double tick = layout.channels[ch].tick;
       if (tick == 0.0)
         throw InputError(fmt::format("log {}: {} sample {} (t = {:.4f} s): channel {} fires, but "
                                      "it is in neither firing table of the vehicle config",
-                                     file, counters_stream, row.where, row.t, ch + 1));
+                                     file, source.counters, row.where, row.t, ch + 1));
       if (open[ch] && until[ch] < row.t - 0.5 * tick) close(ch, row.t);
       if (!open[ch]) {
         edges.push_back({row.t, ch, true, row.where});
@@ -219,35 +247,55 @@ LogRuns read_log(const std::filesystem::path& path, const LogLayout& layout,
   const std::string file = path.string();
   LogRuns out;
   Run whole{path.filename().string(), file, "sample", {}, {}, {}};
+  const Source* source = nullptr;  // chosen by the first sample of its streams
   std::vector<Counters> counter_rows;
-  std::vector<std::pair<double, long long>> markers;  // ace.run: a run's index from t on, 0: none
+  // A run's index from t on, 0: none. From ace.run, and from the ACE spans of onboard.command.
+  std::vector<std::pair<double, long long>> markers, commanded;
+  bool have_commands = false;
   {
     log::Reader reader(file);
     std::map<log::StreamId, std::vector<std::size_t>> columns;
     std::map<log::StreamId, std::uint64_t> counted;
-    std::optional<log::StreamId> inertial, navigation, counters, marker;
+    std::optional<log::StreamId> inertial, navigation, counters, marker, command;
+    std::string chosen_by;
+    long long ace_spans = 0;
+    double last_command = -std::numeric_limits<double>::infinity();
+    bool span_opened = false;  // an ACE span's first command came, its run starts with the next
     std::uint64_t lost_fixes = 0;
     while (auto sample = reader.next()) {
       const auto id = sample->stream;
       const auto& spec = reader.streams().at(id);
       if (!columns.contains(id)) {
-        if (spec.name == inertial_stream) {
-          columns[id] = columns_of(file, spec, {"gyro", "accel_x", "accel_y"});
-          inertial = id;
-        } else if (spec.name == navigation_stream) {
-          columns[id] = columns_of(file, spec, {"x", "y", "heading"});
-          navigation = id;
-        } else if (spec.name == counters_stream) {
-          std::vector<std::string> names;
-          for (int ch = 1; ch <= onboard::jet_channel_count; ++ch)
-            names.push_back(fmt::format("ch{}", ch));
-          columns[id] = columns_of(file, spec, names);
-          counters = id;
-        } else if (spec.name == marker_stream) {
+        columns[id] = {};
+        for (const auto& s : sources) {
+          if (spec.name != s.inertial && spec.name != s.navigation && spec.name != s.counters)
+            continue;
+          if (source != nullptr && source != &s)
+            throw InputError(fmt::format("log {}: holds both {} streams ({}) and {} ({}); "
+                                         "expected the one or the other",
+                                         file, source->whose, chosen_by, s.whose, spec.name));
+          if (source == nullptr) chosen_by = spec.name;
+          source = &s;
+          if (spec.name == s.inertial) {
+            columns[id] = columns_of(file, spec, {"gyro", "accel_x", "accel_y"});
+            inertial = id;
+          } else if (spec.name == s.navigation) {
+            columns[id] = columns_of(file, spec, {"x", "y", "heading"});
+            navigation = id;
+          } else {
+            std::vector<std::string> names;
+            for (int ch = 1; ch <= onboard::jet_channel_count; ++ch)
+              names.push_back(fmt::format("ch{}", ch));
+            columns[id] = columns_of(file, spec, names);
+            counters = id;
+          }
+        }
+        if (spec.name == marker_stream) {
           columns[id] = columns_of(file, spec, {"index"});
           marker = id;
-        } else {
-          columns[id] = {};
+        } else if (spec.name == command_stream) {
+          columns[id] = columns_of(file, spec, {"mode"});
+          command = id;
         }
       }
       const auto& at = columns[id];
@@ -269,13 +317,45 @@ LogRuns read_log(const std::filesystem::path& path, const LogLayout& layout,
           throw InputError(fmt::format("log {}: {} sample {} (t = {:.6f} s): out of order", file,
                                        marker_stream, where, t));
         markers.push_back({t, std::llround(v[at[0]])});
+      } else if (id == command) {
+        for (std::size_t c = 0; c < v.size(); ++c)
+          if (!std::isfinite(v[c]))
+            throw InputError(fmt::format("log {}: {} sample {} (t = {:.4f} s): {} is {}; expected "
+                                         "a number",
+                                         file, command_stream, where, t, spec.columns[c].name,
+                                         v[c]));
+        const double mode = v[at[0]];
+        if (!(mode >= static_cast<double>(CommandMode::rate) &&
+              mode <= static_cast<double>(CommandMode::ace) && mode == std::floor(mode)))
+          throw InputError(fmt::format("log {}: {} sample {} (t = {:.4f} s): mode is {:g}; "
+                                       "expected 0 (rate), 1 (position) or 2 (ACE firing)",
+                                       file, command_stream, where, t, mode));
+        if (t < last_command)
+          throw InputError(fmt::format("log {}: {} sample {} (t = {:.6f} s): out of order, after "
+                                       "t = {:.6f} s",
+                                       file, command_stream, where, t, last_command));
+        last_command = t;
+        have_commands = true;
+        // `flatfloor ace` flies each run as ACE commands (still, firing, coast and rest) after
+        // the executive's own position commands that turn the base to the run's heading. The
+        // run starts with the span's second command: its first cycle turns off what the control
+        // law's last load still fires (docs/onboard.md, "ACE firings").
+        const bool ace = mode == static_cast<double>(CommandMode::ace);
+        const bool in_run = !commanded.empty() && commanded.back().second > 0;
+        if (ace && !in_run) {
+          if (span_opened) commanded.push_back({t, ++ace_spans});
+          span_opened = !span_opened;
+        } else if (!ace) {
+          if (in_run) commanded.push_back({t, 0});
+          span_opened = false;
+        }
       } else if (id == counters) {
         Counters row{t, {}, where};
-        for (std::size_t ch = 0; ch < at.size(); ++ch) row.remaining[ch] = v[at[ch]];
+        for (std::size_t ch = 0; ch < at.size(); ++ch) row.counts[ch] = v[at[ch]];
         if (!counter_rows.empty() && t < counter_rows.back().t)
           throw InputError(fmt::format("log {}: {} sample {} (t = {:.6f} s): out of order, after "
                                        "t = {:.6f} s",
-                                       file, counters_stream, where, t, counter_rows.back().t));
+                                       file, source->counters, where, t, counter_rows.back().t));
         counter_rows.push_back(row);
       }
     }
@@ -288,22 +368,36 @@ LogRuns read_log(const std::filesystem::path& path, const LogLayout& layout,
                                          reader.stop_reason()));
     std::string streams;
     for (const auto& s : reader.streams()) streams += (streams.empty() ? "" : ", ") + s.name;
-    for (const auto& [name, id] : {std::pair{inertial_stream, inertial},
-                                   std::pair{navigation_stream, navigation},
-                                   std::pair{counters_stream, counters}})
+    const auto listed = [](const Source& s) {
+      return fmt::format("{} streams ({}, {}, {})", s.whose, s.inertial, s.navigation, s.counters);
+    };
+    const Source& expected = source != nullptr ? *source : sources.front();
+    for (const auto& [name, id] : {std::pair{expected.inertial, inertial},
+                                   std::pair{expected.navigation, navigation},
+                                   std::pair{expected.counters, counters}})
       if (!id)
         throw InputError(fmt::format("log {}: no samples of stream {} (streams: {}); expected "
-                                     "the plant's inertial, navigation and counter streams",
-                                     file, name, streams.empty() ? "none" : streams));
+                                     "{} or {}, all three from one of them",
+                                     file, name, streams.empty() ? "none" : streams,
+                                     listed(sources[0]), listed(sources[1])));
   }
-  whole.drive = drive_from_counters(file, counter_rows, layout);
+  whole.drive = drive_from_counters(file, *source, counter_rows, layout);
 
   const double begin = std::min(whole.inertial.front().t, whole.navigation.front().t);
   const double end = whole.inertial.back().t + 1.0;
   std::vector<std::pair<double, std::string>> windows;  // each run's start and name
-  if (!markers.empty()) {
-    for (const auto& [t, index] : markers)
+  const auto mark = [&](const std::vector<std::pair<double, long long>>& from) {
+    for (const auto& [t, index] : from)
       windows.push_back({t, index > 0 ? fmt::format("{}#{}", whole.name, index) : std::string()});
+  };
+  if (!markers.empty()) {
+    mark(markers);
+  } else if (have_commands) {
+    mark(commanded);
+    if (commanded.empty())
+      out.warnings.push_back(fmt::format("log {}: {} holds no ACE firing command (mode 2): "
+                                         "nothing to calibrate from",
+                                         file, command_stream));
   } else {
     windows = split_by_firing(whole, begin, end, options);
     if (windows.empty())

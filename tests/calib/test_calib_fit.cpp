@@ -233,6 +233,36 @@ TEST(CalibFitCases, ARunLeftOutIsNamedAndTheRestIsFitted) {
   EXPECT_TRUE(result[Parameter::accel_x_scale].fitted);
 }
 
+// A late cycle loses its readings: no bin spans the gap, and the fit still finds the campaign.
+TEST(CalibFitCases, ABinNeverSpansAGapInTheSamples) {
+  const auto c = tests::random_campaign(11);
+  const auto simulation = tests::simulation(c, tests::standard_plan());
+  const auto truth = true_parameters(c.plant, c.sensors, simulation);
+  auto runs = simulation.runs;
+  std::vector<std::pair<double, double>> gaps;
+  for (auto& run : runs) {
+    // 0.1 s of the firing, and 0.1 s of the coast.
+    const double on = run.drive.front().t;
+    for (const double from : {on + 0.2, on + 3.0}) {
+      gaps.push_back({from, from + 0.1});
+      std::erase_if(run.inertial, [&](const InertialSample& s) { return s.t > from && s.t <= from + 0.1; });
+    }
+  }
+  const auto result = fit(runs);
+  std::size_t checked = 0;
+  for (const auto& run : result.runs)
+    for (const auto& bin : run.bins)
+      for (const auto& [from, to] : gaps) {
+        EXPECT_FALSE(bin.begin < from + 0.05 && bin.end > to - 0.05)
+            << run.name << ": bin " << bin.begin << ".." << bin.end << " spans " << from << ".." << to;
+        ++checked;
+      }
+  EXPECT_GT(checked, 0u);
+  for (const auto p : {Parameter::gyro_scale, Parameter::accel_x_scale, Parameter::accel_y_scale,
+                       Parameter::drop_factor, Parameter::friction_translation})
+    EXPECT_LT(std::abs(z(result[p], truth[static_cast<std::size_t>(p)])), 3.0) << info(p).name;
+}
+
 class CalibFiles : public tests::TempDirTest {
  protected:
   CalibFiles() : TempDirTest("calib") {}
@@ -327,6 +357,15 @@ TEST_F(CalibFiles, AFragmentNeedsEverySensorOrTheVehicleToKeepIt) {
   EXPECT_EQ(fragment["initom"]["snrc"][1].value<double>(), result[Parameter::accel_x_scale].value);
 }
 
+std::int64_t ns(double t) { return std::llround(t * 1e9); }
+
+// A fix as the navigation's raw words.
+std::array<double, 3> navigation_words(const NavigationFix& f,
+                                       const onboard::VehicleConfig& vehicle) {
+  return {std::round(f.x / vehicle.navcal[0]), std::round(f.y / vehicle.navcal[1]),
+          std::round(f.heading / vehicle.navcal[2])};
+}
+
 // The plant's streams (src/plant/app/run_log.cpp) for a simulated campaign: raw counts, the
 // counter node's remaining counts at each major cycle's start; with `markers`, the ACE command's
 // ace.run stream around each run.
@@ -347,7 +386,6 @@ void write_plant_log(const std::filesystem::path& file, const std::vector<Run>& 
                                         {{"x", "count"}, {"y", "count"}, {"heading", "count"},
                                          {"x_true", "m"}, {"y_true", "m"}, {"heading_true", "rad"}},
                                         false});
-  const auto ns = [](double t) { return std::llround(t * 1e9); };
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const auto& run = runs[r];
     if (markers) {
@@ -369,9 +407,8 @@ void write_plant_log(const std::filesystem::path& file, const std::vector<Run>& 
       w.write(inertial_id, ns(s.t), v);
     }
     for (const auto& f : run.navigation) {
-      const std::array<double, 6> v{std::round(f.x / vehicle.navcal[0]),
-                                    std::round(f.y / vehicle.navcal[1]),
-                                    std::round(f.heading / vehicle.navcal[2]), 0.0, 0.0, 0.0};
+      const auto words = navigation_words(f, vehicle);
+      const std::array<double, 6> v{words[0], words[1], words[2], 0.0, 0.0, 0.0};
       w.write(navigation_id, ns(f.t), v);
     }
     if (markers) {
@@ -502,6 +539,337 @@ TEST_F(CalibFiles, AChannelOutsideTheFiringTablesIsAnError) {
     EXPECT_THAT(e.what(), HasSubstr("plant.counters sample 2 (t = 1.5000 s): channel 10 fires, "
                                     "but it is in neither firing table"));
   }
+}
+
+// The executive's device log (flatfloor-onboard --log) and its command stream, row by row.
+class OnboardLog {
+ public:
+  explicit OnboardLog(const std::filesystem::path& file)
+      : w_(file.string(), "flatfloor-onboard"),
+        inertial_(w_.declare(counts("onboard.inertial", {"gyro", "accel_x", "accel_y"}))),
+        navigation_(w_.declare(counts("onboard.navigation", {"x", "y", "heading"}))),
+        counters_(w_.declare(counts("onboard.counters", channels()))),
+        command_(w_.declare({"onboard.command",
+                             {{"mode", ""}, {"yaw", "s"}, {"x", "s"}, {"y", "s"}, {"z", "m"},
+                              {"pitch", "rad"}, {"roll", "rad"}},
+                             false})) {}
+
+  log::Writer& writer() { return w_; }
+  void inertial(double t, const std::array<double, 3>& raw) { w_.write(inertial_, ns(t), raw); }
+  void navigation(double t, const std::array<double, 3>& words) {
+    w_.write(navigation_, ns(t), words);
+  }
+  // Major cycles [from, to) of a base at rest: a sample and a fix at each cycle's time.
+  void at_rest(int from, int to) {
+    for (int k = from; k < to; ++k) {
+      inertial(0.1 * k, {0.0, 0.0, 0.0});
+      navigation(0.1 * k, {0.0, 0.0, 0.0});
+    }
+  }
+  // The ticks each loaded channel (1..40) is loaded with; the others are not loaded.
+  void load(double t, const std::vector<std::pair<int, double>>& ticks) {
+    std::array<double, 40> row{};
+    for (const auto& [channel, n] : ticks) row[static_cast<std::size_t>(channel - 1)] = n;
+    w_.write(counters_, ns(t), row);
+  }
+  void all_off(double t) { load(t, {}); }
+  void command(double t, double mode, double yaw = 0.0, double x = 0.0, double y = 0.0) {
+    const std::array<double, 7> row{mode, yaw, x, y, 0.0, 0.0, 0.0};
+    w_.write(command_, ns(t), row);
+  }
+
+ private:
+  static log::StreamSpec counts(std::string name, const std::vector<std::string>& columns) {
+    log::StreamSpec spec{std::move(name), {}, false};
+    for (const auto& c : columns) spec.columns.push_back({c, "count"});
+    return spec;
+  }
+  static std::vector<std::string> channels() {
+    std::vector<std::string> names;
+    for (int k = 1; k <= 40; ++k) names.push_back(fmt::format("ch{}", k));
+    return names;
+  }
+
+  log::Writer w_;
+  log::StreamId inertial_, navigation_, counters_, command_;
+};
+
+void expect_drive(const Run& run, const std::vector<DriveStep>& expected) {
+  ASSERT_EQ(run.drive.size(), expected.size()) << run.name;
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_NEAR(run.drive[k].t, expected[k].t, 1e-9) << run.name << " step " << k;
+    EXPECT_NEAR(run.drive[k].x, expected[k].x, 1e-12) << run.name << " step " << k;
+    EXPECT_NEAR(run.drive[k].y, expected[k].y, 1e-12) << run.name << " step " << k;
+    EXPECT_NEAR(run.drive[k].turn, expected[k].turn, 1e-12) << run.name << " step " << k;
+  }
+}
+
+// The default vehicle: a tick of 100 us; X channels 1-3 side 1 forward (+x, +turn), 4-6 side 2
+// forward (+x, -turn), 7-9 side 1 reverse, 10-12 side 2 reverse (-x, +turn); Y channels 13-15
+// and 16-18 the two sides forward (+y, -+LY/LX), which cancel in turn.
+TEST_F(CalibFiles, TheExecutivesCounterLoadsAreTheDrive) {
+  {
+    OnboardLog log(dir_ / "onboard.log");
+    log.at_rest(0, 200);
+    const auto marker = log.writer().declare({"ace.run", {{"index", ""}}, false});
+    for (const auto& [t, index] : {std::pair{1.0, 1.0}, {5.0, 0.0}, {10.0, 2.0}, {15.0, 0.0}})
+      log.writer().write(marker, ns(t), std::array<double, 1>{index});
+    // A rotation of five major cycles from one load; another couple's load at 2.2 leaves it
+    // counting on.
+    log.load(2.0, {{1, 5000}, {10, 5000}});
+    log.load(2.2, {{2, 1000}, {11, 1000}});
+    // A translation along Y, reloaded as its count runs out, cut short by an all-off.
+    std::vector<std::pair<int, double>> y_forward;
+    for (int ch = 13; ch <= 18; ++ch) y_forward.push_back({ch, 1000});
+    log.load(11.0, y_forward);
+    for (auto& [ch, n] : y_forward) n = 8000;
+    log.load(11.1, y_forward);
+    log.all_off(11.5);
+  }
+  const auto read = read_log(dir_ / "onboard.log", LogLayout::from_vehicle({}));
+  EXPECT_TRUE(read.warnings.empty());
+  ASSERT_EQ(read.runs.size(), 2u);
+  EXPECT_EQ(read.runs[0].name, "onboard.log#1");
+  expect_drive(read.runs[0], {{2.0, 0, 0, 2}, {2.2, 0, 0, 4}, {2.3, 0, 0, 2}, {2.5, 0, 0, 0}});
+  EXPECT_EQ(read.runs[0].drive[0].where, 1u);
+  EXPECT_EQ(read.runs[0].drive[1].where, 2u);
+  EXPECT_EQ(read.runs[1].name, "onboard.log#2");
+  expect_drive(read.runs[1], {{11.0, 0, 6, 0}, {11.5, 0, 0, 0}});
+}
+
+// Position commands, an ACE span (the still at 3 s, a rotation at 4 s), position commands that
+// turn the base a little at 9 s, a second ACE span (a translation along X at 12 s), then rate
+// commands; with `ace_run`, the ACE command's markers say otherwise.
+void write_commanded_log(const std::filesystem::path& file, bool ace_run) {
+  OnboardLog log(file);
+  log.at_rest(0, 180);
+  for (int k = 0; k < 180; ++k) {
+    const double t = 0.1 * k;
+    const double mode = t < 2.95 ? 1 : t < 7.95 ? 2 : t < 10.95 ? 1 : t < 15.95 ? 2 : 0;
+    log.command(t, mode, t > 3.95 && t < 4.45 ? 0.5 : 0.0, t > 11.95 && t < 12.25 ? 0.3 : 0.0);
+  }
+  // The control law's last load still fires when the first ACE command comes; that cycle turns
+  // it off.
+  log.load(2.9, {{13, 2000}});
+  log.all_off(3.0);
+  log.load(4.0, {{1, 5000}, {10, 5000}});
+  log.load(9.0, {{1, 500}, {10, 500}});
+  std::vector<std::pair<int, double>> x_forward;
+  for (int ch = 1; ch <= 6; ++ch) x_forward.push_back({ch, 3000});
+  log.load(12.0, x_forward);
+  if (ace_run) {
+    const auto marker = log.writer().declare({"ace.run", {{"index", ""}}, false});
+    log.writer().write(marker, ns(3.5), std::array<double, 1>{7.0});
+    log.writer().write(marker, ns(6.0), std::array<double, 1>{0.0});
+  }
+}
+
+TEST_F(CalibFiles, TheExecutivesAceCommandsMarkTheRuns) {
+  write_commanded_log(dir_ / "onboard.log", false);
+  const auto read = read_log(dir_ / "onboard.log", LogLayout::from_vehicle({}));
+  EXPECT_TRUE(read.warnings.empty());
+  ASSERT_EQ(read.runs.size(), 2u);
+  const auto& first = read.runs[0];
+  EXPECT_EQ(first.name, "onboard.log#1");
+  // From the span's second command: the first cycle stopped the control law's firing.
+  EXPECT_NEAR(first.inertial.front().t, 3.1, 1e-9);
+  EXPECT_NEAR(first.inertial.back().t, 7.9, 1e-9);
+  EXPECT_NEAR(first.navigation.front().t, 3.1, 1e-9);
+  expect_drive(first, {{4.0, 0, 0, 2}, {4.5, 0, 0, 0}});
+  const auto& second = read.runs[1];
+  EXPECT_EQ(second.name, "onboard.log#2");
+  EXPECT_NEAR(second.inertial.front().t, 11.1, 1e-9);
+  EXPECT_NEAR(second.inertial.back().t, 15.9, 1e-9);
+  expect_drive(second, {{12.0, 6, 0, 0}, {12.3, 0, 0, 0}});
+}
+
+TEST_F(CalibFiles, TheAceCommandsMarkersDecideOverTheExecutivesCommands) {
+  write_commanded_log(dir_ / "onboard.log", true);
+  const auto read = read_log(dir_ / "onboard.log", LogLayout::from_vehicle({}));
+  ASSERT_EQ(read.runs.size(), 1u);
+  EXPECT_EQ(read.runs[0].name, "onboard.log#7");
+  EXPECT_NEAR(read.runs[0].inertial.front().t, 3.5, 1e-9);
+  EXPECT_NEAR(read.runs[0].inertial.back().t, 5.9, 1e-9);
+}
+
+TEST_F(CalibFiles, CommandsWithoutAnAceFiringGiveNoRun) {
+  {
+    OnboardLog log(dir_ / "onboard.log");
+    log.at_rest(0, 100);
+    for (int k = 0; k < 100; ++k) log.command(0.1 * k, 1);
+    log.load(4.0, {{1, 5000}, {10, 5000}});  // the executive turning the base
+  }
+  const auto read = read_log(dir_ / "onboard.log", LogLayout::from_vehicle({}));
+  EXPECT_TRUE(read.runs.empty());
+  ASSERT_EQ(read.warnings.size(), 1u);
+  EXPECT_THAT(read.warnings[0], HasSubstr("onboard.log: onboard.command holds no ACE firing "
+                                          "command (mode 2): nothing to calibrate from"));
+}
+
+std::string read_log_error(const std::filesystem::path& file) {
+  try {
+    read_log(file, LogLayout::from_vehicle({}));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST_F(CalibFiles, ALogWithThePlantsAndTheExecutivesStreamsIsAnError) {
+  {
+    OnboardLog log(dir_ / "both.log");
+    log.at_rest(0, 10);
+    const auto plant = log.writer().declare(
+        {"plant.inertial", {{"gyro", "count"}, {"accel_x", "count"}, {"accel_y", "count"}}, false});
+    log.writer().write(plant, ns(1.0), std::array<double, 3>{0.0, 0.0, 0.0});
+  }
+  EXPECT_THAT(read_log_error(dir_ / "both.log"),
+              HasSubstr("both.log: holds both the on-board executive's streams (onboard.inertial) "
+                        "and the plant's (plant.inertial); expected the one or the other"));
+}
+
+TEST_F(CalibFiles, AnExecutivesLogWithoutItsNavigationIsAnError) {
+  {
+    OnboardLog log(dir_ / "onboard.log");
+    log.inertial(0.1, {0.0, 0.0, 0.0});
+    log.load(0.1, {{1, 10}});
+  }
+  EXPECT_THAT(read_log_error(dir_ / "onboard.log"),
+              HasSubstr("onboard.log: no samples of stream onboard.navigation (streams: "
+                        "onboard.inertial, onboard.navigation, onboard.counters, onboard.command); "
+                        "expected the plant's streams (plant.inertial, plant.navigation, "
+                        "plant.counters) or the on-board executive's streams (onboard.inertial, "
+                        "onboard.navigation, onboard.counters), all three from one of them"));
+}
+
+TEST_F(CalibFiles, AnExecutivesLoadThatIsNoWholeTickCountIsAnError) {
+  for (const double bad : {70000.0, 2.5, -1.0}) {
+    const auto file = dir_ / fmt::format("onboard{:g}.log", bad);
+    {
+      OnboardLog log(file);
+      log.at_rest(0, 20);
+      log.load(1.0, {{1, 500}, {10, 500}});
+      log.load(1.2, {{5, bad}});
+    }
+    EXPECT_THAT(read_log_error(file),
+                HasSubstr(fmt::format("onboard.counters sample 2 (t = 1.2000 s): ch5 is {:g}; "
+                                      "expected a load of 1..65535 ticks, or 0 for a channel not "
+                                      "loaded",
+                                      bad)));
+  }
+}
+
+TEST_F(CalibFiles, AnExecutivesCommandWithoutAKnownModeIsAnError) {
+  int logs = 0;
+  const auto with = [&](double mode, double yaw) {
+    const auto file = dir_ / fmt::format("onboard{}.log", ++logs);
+    {
+      OnboardLog log(file);
+      log.at_rest(0, 20);
+      for (int k = 0; k < 3; ++k) log.command(0.1 * k, 2);
+      log.command(0.3, mode, yaw);
+    }
+    return read_log_error(file);
+  };
+  EXPECT_THAT(with(3, 0), HasSubstr("onboard.command sample 4 (t = 0.3000 s): mode is 3; expected "
+                                    "0 (rate), 1 (position) or 2 (ACE firing)"));
+  EXPECT_THAT(with(1.5, 0), HasSubstr("onboard.command sample 4 (t = 0.3000 s): mode is 1.5;"));
+  EXPECT_THAT(with(-1, 0), HasSubstr("onboard.command sample 4 (t = 0.3000 s): mode is -1;"));
+  EXPECT_THAT(with(std::nan(""), 0),
+              HasSubstr("onboard.command sample 4 (t = 0.3000 s): mode is nan; expected a number"));
+  EXPECT_THAT(with(2, std::nan("")),
+              HasSubstr("onboard.command sample 4 (t = 0.3000 s): yaw is nan; expected a number"));
+}
+
+TEST_F(CalibFiles, TheExecutivesCommandsAndLoadsOutOfOrderAreAnError) {
+  {
+    OnboardLog log(dir_ / "commands.log");
+    log.at_rest(0, 20);
+    log.command(1.0, 2);
+    log.command(0.5, 2);
+  }
+  EXPECT_THAT(read_log_error(dir_ / "commands.log"),
+              HasSubstr("onboard.command sample 2 (t = 0.500000 s): out of order, after "
+                        "t = 1.000000 s"));
+  {
+    OnboardLog log(dir_ / "loads.log");
+    log.at_rest(0, 20);
+    log.load(1.0, {{1, 10}});
+    log.all_off(0.5);
+  }
+  EXPECT_THAT(read_log_error(dir_ / "loads.log"),
+              HasSubstr("onboard.counters sample 2 (t = 0.500000 s): out of order, after "
+                        "t = 1.000000 s"));
+}
+
+// A simulated campaign as the executive logs it on the vehicle: one load per firing (the down
+// counters carry it across the major cycles), an ACE command every major cycle of a run, the
+// firing's for its duration, and a position command between runs.
+void write_onboard_log(const std::filesystem::path& file, const std::vector<Run>& runs,
+                       const AcePlan& plan, const onboard::VehicleConfig& vehicle) {
+  OnboardLog log(file);
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const auto& run = runs[r];
+    const auto& ace = plan.runs[r];
+    const double on = run.drive.front().t;
+    const double off = run.drive.back().t;
+    const double firing = ace.direction * ace.firing_time;
+    // The run starts with its span's second command (the first cycle stops the control law):
+    // the first just before it, in the simulated runs' back-to-back time.
+    log.command(run.inertial.front().t - 0.006, 2);
+    for (int k = 0;; ++k) {
+      const double t = run.inertial.front().t - 0.005 + k * vehicle.major_cycle;
+      if (t > run.inertial.back().t) break;
+      const double f = t >= on && t < off ? firing : 0.0;
+      log.command(t, 2, ace.type == RunKind::rotation ? f : 0.0,
+                  ace.type == RunKind::translation_x ? f : 0.0,
+                  ace.type == RunKind::translation_y ? f : 0.0);
+    }
+    log.command(run.inertial.back().t + 0.001, 1);
+    std::vector<std::pair<int, double>> ticks;
+    for (const int ch : ace_channels(ace, vehicle)) {
+      double n = 0.0;
+      for (const auto& cycle : ace_counter_loads(ace, vehicle))
+        n += cycle[static_cast<std::size_t>(ch - 1)];
+      ticks.push_back({ch, n});
+    }
+    log.load(on, ticks);
+    for (const auto& s : run.inertial) log.inertial(s.t, s.raw);
+    for (const auto& f : run.navigation) log.navigation(f.t, navigation_words(f, vehicle));
+  }
+}
+
+TEST_F(CalibFiles, TheExecutivesLogGivesTheSameRunsAndFitAsThePlants) {
+  const auto c = tests::random_campaign(12);
+  const auto plan = tests::standard_plan();
+  const auto simulated = tests::simulate(c, plan);
+  const auto vehicle = log_vehicle(c);
+  write_plant_log(dir_ / "plant.log", simulated, plan, vehicle, true);
+  write_onboard_log(dir_ / "onboard.log", simulated, plan, vehicle);
+
+  const auto layout = LogLayout::from_vehicle(vehicle);
+  const auto plant = read_log(dir_ / "plant.log", layout);
+  const auto onboard = read_log(dir_ / "onboard.log", layout);
+  EXPECT_TRUE(onboard.warnings.empty());
+  ASSERT_EQ(onboard.runs.size(), simulated.size());
+  for (std::size_t r = 0; r < simulated.size(); ++r) {
+    const auto& a = onboard.runs[r];
+    EXPECT_EQ(a.name, fmt::format("onboard.log#{}", r + 1));
+    expect_drive(a, simulated[r].drive);
+    EXPECT_EQ(a.inertial.size(), simulated[r].inertial.size()) << a.name;
+    EXPECT_EQ(a.navigation.size(), simulated[r].navigation.size()) << a.name;
+  }
+  FitOptions options;
+  options.jackknife = false;
+  const auto from_plant = fit(plant.runs, options);
+  const auto from_onboard = fit(onboard.runs, options);
+  // Not exactly equal: a firing's end, one load's ticks here and the sum of a load per cycle's
+  // there, differs by up to 1e-14 s, and it falls on an inertial sample's time, where the fit
+  // moves by up to about 0.2 sigma (the thrust drop's time).
+  for (std::size_t i = 0; i < parameter_count; ++i)
+    EXPECT_LT(std::abs(from_onboard.estimates[i].value - from_plant.estimates[i].value),
+              0.5 * from_plant.estimates[i].sigma)
+        << info(static_cast<Parameter>(i)).name;
 }
 
 // The runs in the CSV layout: a row per inertial sample, the fix on the same row when there is one.

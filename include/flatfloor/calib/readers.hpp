@@ -1,8 +1,9 @@
 #pragma once
-// Reading runs: from the run log the plant writes (docs/log.md; streams plant.inertial,
-// plant.navigation, plant.counters) and from the CSV layout of docs/calibration.md for data
-// recorded elsewhere. Both throw InputError naming the file, the line or sample and what was
-// expected.
+// Reading runs: from a run log (docs/log.md), either the plant's (streams plant.inertial,
+// plant.navigation, plant.counters) or the one the on-board executive writes on the vehicle
+// (flatfloor-onboard --log: onboard.inertial, onboard.navigation, onboard.counters and
+// onboard.command), and from the CSV layout of docs/calibration.md for data recorded elsewhere.
+// Both throw InputError naming the file, the line or sample and what was expected.
 
 #include <array>
 #include <filesystem>
@@ -41,12 +42,18 @@ struct LogRuns {
   std::vector<std::string> warnings;  // a torn tail, a firing that never came to rest...
 };
 
-// One log, split into runs. With the ACE command's stream "ace.run" (column "index": from this
-// sample's time on the log holds ACE run `index` of the plan, 1-based; 0: no run, e.g. the
-// executive turning the base to the next heading) a run is the span its marker opens. Without
-// it, a run per firing (firings closer together than the base takes to stop make one run), each
-// from midway through the still time before it to midway through the still time after it. Runs
-// are named "<file name>#<k>"; a span whose firings are no ACE run (a mix of translation and
+// One log, split into runs. It is read from one source, the plant's streams or the executive's;
+// a log holding both is an error. The plant's counter rows are the remaining counts (0: off), the
+// executive's are its loads: a channel with n > 0 fires n ticks from the row's time on, a 0 leaves
+// the channel counting what it had, and a row of all zeros is an all-off.
+// With the ACE command's stream "ace.run" (column "index": from this sample's time on the log
+// holds ACE run `index` of the plan, 1-based; 0: no run, e.g. the executive turning the base to
+// the next heading) a run is the span its marker opens. Without it, the executive's commands
+// (onboard.command, column "mode") mark the runs: the k-th span of consecutive ACE firing commands
+// (mode 2) is run k from its first command on, until the next other command. Without either, a
+// run per firing (firings closer together than the base takes to stop make one run), each from
+// midway through the still time before it to midway through the still time after it. Runs are
+// named "<file name>#<k>"; a span whose firings are no ACE run (a mix of translation and
 // rotation, or none) is left out with a warning.
 LogRuns read_log(const std::filesystem::path& file, const LogLayout& layout,
                  const SegmentOptions& options = {});
