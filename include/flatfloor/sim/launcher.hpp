@@ -130,6 +130,28 @@ struct RunReport {
 RunReport run_scenario(const Scenario& scenario, const LaunchOptions& options,
                        std::ostream& progress);
 
+// `flatfloor ace PLAN --link DEVICE` (docs/calibration.md, "On the vehicle"): the mainframe
+// alone, on the link to a TOM-B that runs by itself (the vehicle on hardware, or any
+// flatfloor-onboard started elsewhere), flying a command sequence in real time until its Stop.
+struct LinkRun {
+  std::filesystem::path commands;     // flatfloor-mainframe run --commands
+  std::string device;                 // the link's serial device: a path or fd:N (inherited)
+  std::filesystem::path link_config;  // empty: the built-in defaults
+  double duration = 0.0;              // s: the Stop goes out at the first cycle at or after it
+  std::filesystem::path run_dir;      // emptied first, as for a scenario: mainframe.fflog, ...
+  std::filesystem::path bin_dir;      // flatfloor-mainframe
+  std::chrono::milliseconds stop_grace{5000};  // after a Ctrl-C: SIGTERM (its Stop) to SIGKILL
+};
+
+struct LinkRunReport {
+  Outcome outcome = Outcome::failed;  // complete, abort (TOM-B said FLAG -1), failed, interrupted
+  std::string failure;                // failed: the mainframe's exit and last words
+  double wall_seconds = 0.0;
+};
+
+// Throws std::runtime_error when the run folder cannot be prepared or the program is missing.
+LinkRunReport run_on_link(const LinkRun& run, std::ostream& progress);
+
 // Makes `dir` an empty run folder: created if missing; emptied, saying so on `progress`, if it
 // holds only what a run writes (.fflog, .stderr, .stdout, .json, .toml, launch.txt, csv/, plots/).
 // Anything else in it is a std::runtime_error: the launcher never deletes what it did not write.

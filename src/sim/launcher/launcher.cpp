@@ -11,6 +11,7 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -365,6 +366,55 @@ std::vector<ProcessSpec> plan(const Scenario& s, const Wiring& w, const fs::path
   // waits in its pipe for the follower to start).
   specs.insert(specs.begin(), std::move(plant));
   return specs;
+}
+
+LinkRunReport run_on_link(const LinkRun& run, std::ostream& progress) {
+  prepare_run_dir(run.run_dir, progress);
+  ProcessSpec mainframe{"mainframe", run.bin_dir / "flatfloor-mainframe",
+                        {"run", "--commands", run.commands.string(), "--device", run.device,
+                         "--duration", number(run.duration), "--log",
+                         (run.run_dir / "mainframe.fflog").string()},
+                        {}};
+  if (!run.link_config.empty())
+    mainframe.args.insert(mainframe.args.end(), {"--link-config", run.link_config.string()});
+  // An inherited descriptor stays open across the exec; anything else the mainframe checks.
+  int fd = -1;
+  const std::string_view digits = std::string_view(run.device).substr(std::min<std::size_t>(3, run.device.size()));
+  if (run.device.starts_with("fd:") &&
+      std::from_chars(digits.data(), digits.data() + digits.size(), fd).ptr == digits.data() + digits.size())
+    mainframe.keep_fds.push_back(fd);
+  {
+    std::ofstream lines(run.run_dir / "launch.txt");
+    lines << fmt::format("{} {}\n", mainframe.program.string(), fmt::join(mainframe.args, " "));
+  }
+  progress << fmt::format("flatfloor: {} s of commands to TOM-B on {}, in real time; logs in {}\n",
+                          run.duration, run.device, run.run_dir.string());
+  LinkRunReport report;
+  const auto started = Clock::now();
+  ProcessGroup group(run.run_dir);
+  group.start(mainframe);
+  for (;;) {
+    const auto e = group.wait(std::chrono::hours(24));
+    if (e.kind == Event::Kind::signal) {
+      progress << "flatfloor: interrupted: the mainframe sends TOM-B its Stop\n";
+      group.stop_all(run.stop_grace);
+      report.outcome = Outcome::interrupted;
+      break;
+    }
+    if (e.kind != Event::Kind::exited) continue;
+    if (e.status == 0) {
+      report.outcome = Outcome::complete;
+    } else if (e.status == mainframe_saw_hardware_failure) {
+      report.outcome = Outcome::abort;
+      report.failure = why(group, e);
+    } else {
+      report.outcome = Outcome::failed;
+      report.failure = why(group, e);
+    }
+    break;
+  }
+  report.wall_seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  return report;
 }
 
 void prepare_run_dir(const fs::path& dir, std::ostream& progress) {

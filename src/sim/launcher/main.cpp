@@ -1,6 +1,7 @@
 // flatfloor: the closed loop's launcher (docs/scenarios.md).
 //   run SCENARIO [--summary-json FILE] [--out DIR] [--bus SPEC] [--sensors FRAGMENT] [--no-plots]
 //   ace PLAN [--scenario BASE] [--out DIR] [--bus SPEC] [--reposition S] [--no-plots]
+//   ace PLAN --link DEVICE [--link-config FILE] [--vehicle FILE] [--out DIR] [--reposition S]
 //   log csv LOG DIR
 
 #include <CLI/CLI.hpp>
@@ -128,6 +129,51 @@ int ace(const std::string& plan_file, const std::string& base, const std::string
   return 0;
 }
 
+// flatfloor ace PLAN --link DEVICE: the plan's commands to a TOM-B that runs by itself; its own
+// log (flatfloor-onboard --log) holds the data.
+int ace_on_link(const std::string& plan_file, const std::string& vehicle_file,
+                const std::string& device, const std::string& link_config, const std::string& out,
+                double reposition) {
+  sim::LinkRun run;
+  sim::AceSchedule schedule;
+  try {
+    const auto plan = flatfloor::calib::load_ace_plan(plan_file);
+    const auto vehicle = flatfloor::onboard::load_vehicle_config(vehicle_file);
+    schedule = sim::ace_schedule(plan, vehicle, reposition);
+    run.run_dir = out.empty() ? fs::path("out") / "ace-vehicle" : fs::path(out);
+    fs::create_directories(run.run_dir.parent_path().empty() ? fs::path(".") : run.run_dir.parent_path());
+    run.commands = run.run_dir.string() + ".commands.csv";
+    std::ofstream(run.commands) << schedule.commands_csv;
+    if (!fs::exists(run.commands)) throw std::runtime_error(run.commands.string() + ": cannot write");
+  } catch (const std::exception& e) {
+    std::cerr << "flatfloor ace: " << e.what() << '\n';
+    return exit_bad_input;
+  }
+  run.device = device;
+  run.link_config = link_config;
+  run.duration = schedule.duration;
+  run.bin_dir = fs::read_symlink("/proc/self/exe").parent_path();
+  sim::LinkRunReport report;
+  try {
+    report = sim::run_on_link(run, std::cerr);
+  } catch (const std::exception& e) {
+    std::cerr << "flatfloor ace: " << e.what() << '\n';
+    return exit_bad_input;
+  }
+  if (report.outcome == sim::Outcome::interrupted) return exit_interrupted;
+  if (report.outcome != sim::Outcome::complete) {
+    std::cerr << fmt::format("flatfloor ace: {}: {}\n", sim::to_string(report.outcome), report.failure);
+    return exit_failed;
+  }
+  std::cout << fmt::format(
+      "flew {} ACE runs on {} in {:.0f} s (commands in {}, the mainframe's log in {}).\n"
+      "The data is in TOM-B's own log (flatfloor-onboard --log on the vehicle); fit it with\n"
+      "  flatfloor-calib ONBOARD_LOG --vehicle {} -o calibration.json\n",
+      schedule.markers.size() / 2, device, report.wall_seconds, run.commands.string(),
+      (run.run_dir / "mainframe.fflog").string(), vehicle_file);
+  return 0;
+}
+
 int log_csv(const std::string& log, const std::string& dir) {
   try {
     std::error_code ec;
@@ -173,6 +219,18 @@ int main(int argc, char** argv) {
   ace_cmd->add_option("--reposition", reposition, "s to bring the base to each run's heading and "
                                                   "to rest (default 40)");
   ace_cmd->add_flag("--no-plots", no_plots, "skip tools/plot_run.py");
+  std::string link_device, link_config, vehicle = "config/vehicle.toml";
+  auto* link_option = ace_cmd->add_option(
+      "--link", link_device, "fly it on the vehicle: only the mainframe runs, on this serial "
+                             "device to TOM-B (a path or fd:N); the data is TOM-B's own log");
+  ace_cmd->add_option("--link-config", link_config, "with --link: the link configuration "
+                                                    "(config/link.toml); defaults built in")
+      ->needs(link_option);
+  ace_cmd->add_option("--vehicle", vehicle, "with --link: the vehicle config TOM-B flies with "
+                                            "(default config/vehicle.toml)")
+      ->needs(link_option);
+  for (const char* simulated_only : {"--scenario", "--bus", "--no-plots"})
+    ace_cmd->get_option(simulated_only)->excludes(link_option);
   std::string log_file, csv_dir;
   auto* log_cmd = app.add_subcommand("log", "run logs");
   log_cmd->require_subcommand(1);
@@ -188,6 +246,8 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : exit_bad_input;
   }
   if (run_cmd->parsed()) return run(scenario, summary_json, out, bus, sensors, !no_plots);
+  if (ace_cmd->parsed() && !link_device.empty())
+    return ace_on_link(plan, vehicle, link_device, link_config, out, reposition);
   if (ace_cmd->parsed()) return ace(plan, base, out, bus, reposition, !no_plots);
   return log_csv(log_file, csv_dir);
 }

@@ -21,6 +21,11 @@ flatfloor_test(test_ace SOURCES test_ace.cpp DEPS flatfloor_ace GTest::gmock LAB
 flatfloor_test(test_ace_run SOURCES test_ace_run.cpp DEPS nlohmann_json::nlohmann_json flatfloor_log
                LABELS scenario)
 add_dependencies(test_ace_run flatfloor-calib)
+# The plan flown on a TOM-B that runs by itself (flatfloor ace --link), in real time, and the
+# executive's own log fitted: the vehicle's half of issue 7.
+flatfloor_test(test_ace_vehicle SOURCES test_ace_vehicle.cpp
+               DEPS flatfloor_launcher flatfloor_log nlohmann_json::nlohmann_json LABELS scenario)
+add_dependencies(test_ace_vehicle flatfloor-calib ${loop_programs})
 # The hold over kernel CAN: only inside the vcan rig.
 flatfloor_test(test_scenario_vcan SOURCES test_scenario_vcan.cpp DEPS nlohmann_json::nlohmann_json
                LABELS vcan)

@@ -1,0 +1,214 @@
+// Issue 7's hardware half: `flatfloor ace PLAN --link DEVICE` flies a plan on a TOM-B it did not
+// start, and `flatfloor-calib` fits the executive's own log. The vehicle here is what a board
+// runs: flatfloor-onboard by itself in real time, its link a pty (the board's serial line), its
+// devices flatfloor-plant's nodes on a private bus (the board's can0); the test is the vehicle's
+// operator and the ground's both, as on the floor.
+#include <gtest/gtest.h>
+
+#include <pty.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <thread>
+
+#include "flatfloor/log/log.hpp"
+#include "flatfloor/sim/launcher.hpp"
+#include "flatfloor/sim/scenario.hpp"
+
+#include "run_flatfloor.hpp"
+#include "temp_dir.hpp"
+
+namespace flatfloor::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const fs::path source = FLATFLOOR_SOURCE_DIR;
+const fs::path bin = FLATFLOOR_BINARY_DIR "/bin";
+
+class AceOnTheVehicle : public tests::TempDirTest {
+ protected:
+  AceOnTheVehicle() : TempDirTest("flatfloor-ace-vehicle") {}
+  ~AceOnTheVehicle() override {
+    for (const int fd : {master_, slave_})
+      if (fd >= 0) close(fd);
+  }
+
+  // The board's serial line: raw, TOM-B on the master (inherited), the mainframe on the slave.
+  void open_line() {
+    char name[256] = {};
+    ASSERT_EQ(openpty(&master_, &slave_, name, nullptr, nullptr), 0);
+    termios t{};
+    tcgetattr(slave_, &t);
+    cfmakeraw(&t);
+    tcsetattr(slave_, TCSANOW, &t);
+    slave_name_ = name;
+  }
+
+  int master_ = -1;
+  int slave_ = -1;
+  std::string slave_name_;
+};
+
+// config/plant.toml with ten times the rotational and four times the translational friction:
+// each run of the plan comes to rest within seconds, so that the real-time flight stays short.
+std::string quick_plant() {
+  std::string text = tests::read_text(source / "config/plant.toml");
+  text = tests::replaced(text, "translational_friction = 0.005 ", "translational_friction = 0.02 ");
+  return tests::replaced(text, "rotational_friction = 0.0005 ", "rotational_friction = 0.005 ");
+}
+
+// The ACE firings in a counters stream: loads of six channels (both sides of a pair, or a couple)
+// with one count, in time order, as (t, count). The executive's stream has a row per load; the
+// plant's begins with loaded (channels loaded since its last row) and on, then the counts.
+std::vector<std::pair<double, double>> ace_loads(const std::vector<log::Sample>& rows,
+                                                 bool plant) {
+  const std::size_t first = plant ? 2 : 0;
+  std::vector<std::pair<double, double>> loads;
+  for (const auto& row : rows) {
+    if (plant && row.values[0] == 0.0) continue;
+    std::vector<double> counts;
+    for (std::size_t c = first; c < row.values.size(); ++c)
+      if (row.values[c] != 0.0) counts.push_back(row.values[c]);
+    // The control law's loads differ from channel to channel; an ACE firing's are whole 0.1 s.
+    const bool one_count =
+        std::adjacent_find(counts.begin(), counts.end(), std::not_equal_to<>()) == counts.end();
+    if (counts.size() == 6 && one_count && std::fmod(counts[0], 1000.0) == 0.0)
+      loads.push_back({static_cast<double>(row.t_ns) * 1e-9, counts[0]});
+  }
+  return loads;
+}
+
+struct MatchedSamples {
+  std::size_t recorded = 0;  // in the executive's log
+  std::size_t matched = 0;   // found, in order, among the plant's (the same three raw counts)
+  std::vector<double> differences;  // s: of their times, sorted
+  double quantile(double q) const {
+    return differences.at(static_cast<std::size_t>(q * static_cast<double>(differences.size() - 1)));
+  }
+};
+
+MatchedSamples match_samples(const std::vector<log::Sample>& recorded,
+                             const std::vector<log::Sample>& plant) {
+  MatchedSamples m;
+  m.recorded = recorded.size();
+  std::size_t next = 0;
+  for (const auto& s : recorded) {
+    for (std::size_t k = next; k < plant.size() && plant[k].t_ns < s.t_ns + 500'000'000; ++k) {
+      if (!std::equal(s.values.begin(), s.values.end(), plant[k].values.begin())) continue;
+      ++m.matched;
+      m.differences.push_back(std::abs(static_cast<double>(s.t_ns - plant[k].t_ns)) * 1e-9);
+      next = k + 1;
+      break;
+    }
+  }
+  std::sort(m.differences.begin(), m.differences.end());
+  return m;
+}
+
+TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
+  open_line();
+  const auto plant = write("plant.toml", quick_plant());
+  // The executive knows the plant's navigation scale, as the board's config would.
+  const auto vehicle = write("vehicle.toml",
+                             calibrated_vehicle(source / "config/vehicle.toml",
+                                                source / "config/scenarios/calibration/plant.toml"));
+  const auto board = dir_ / "board";
+  fs::create_directories(board);
+  const std::string bus = choose_bus("udp");
+  const auto onboard_log = board / "onboard.fflog";
+  ProcessGroup tom_b(board);
+  tom_b.start({"plant", bin / "flatfloor-plant",
+               {"--config", plant.string(), "--bus", bus, "--duration", "600", "--log",
+                (board / "plant.fflog").string()},
+               {}});
+  // The board's nodes are up before its executive starts (whose GOHOME they must hear): the
+  // plant opens its log once its nodes are on the bus.
+  const auto plant_up = std::chrono::steady_clock::now() + 10s;
+  while (!fs::exists(board / "plant.fflog") && std::chrono::steady_clock::now() < plant_up)
+    std::this_thread::sleep_for(10ms);
+  ASSERT_TRUE(fs::exists(board / "plant.fflog")) << std::ifstream(tom_b.stderr_path("plant")).rdbuf();
+  tom_b.start({"onboard", bin / "flatfloor-onboard",
+               {"--config", vehicle.string(), "--device", "fd:" + std::to_string(master_),
+                "--devices-interface", bus, "--log", onboard_log.string()},
+               {master_}});
+
+  const auto out = dir_ / "ground";
+  const int ace = testing::run_program(
+      {testing::launcher, "ace", (source / "tests/sim/scenarios/data/ace-realtime-plan.toml").string(),
+       "--link", slave_name_, "--vehicle", vehicle.string(), "--out", out.string(),
+       "--reposition", "5"},
+      dir_ / "ace.txt");
+  ASSERT_EQ(ace, 0) << std::ifstream(dir_ / "ace.txt").rdbuf() << "\nonboard: "
+                    << std::ifstream(tom_b.stderr_path("onboard")).rdbuf();
+  EXPECT_NE(tests::read_text(dir_ / "ace.txt").find("flew 4 ACE runs"), std::string::npos);
+  // The mainframe's Stop ends TOM-B's run: every thruster off, exit 0.
+  ProcessGroup::Event e;
+  do {
+    e = tom_b.wait(10s);
+  } while (e.kind == ProcessGroup::Event::Kind::exited && e.name != "onboard");
+  ASSERT_EQ(e.kind, ProcessGroup::Event::Kind::exited) << "TOM-B still runs after the Stop";
+  EXPECT_EQ(e.status, 0) << std::ifstream(tom_b.stderr_path("onboard")).rdbuf();
+  tom_b.stop_all(5s);
+
+  // The executive's log holds what the vehicle did: every ACE firing it loaded is one the
+  // plant's counter node took, and the samples it recorded are the plant's, near their times.
+  const auto plant_log = (board / "plant.fflog").string();
+  const auto firings = ace_loads(log::read_stream(onboard_log.string(), "onboard.counters"), false);
+  const auto taken = ace_loads(log::read_stream(plant_log, "plant.counters"), true);
+  ASSERT_EQ(firings.size(), 4u) << "one load per ACE firing";
+  ASSERT_EQ(taken.size(), firings.size());
+  for (std::size_t k = 0; k < firings.size(); ++k) {
+    EXPECT_EQ(firings[k].second, taken[k].second) << "firing " << k + 1;
+    EXPECT_NEAR(firings[k].first, taken[k].first, 0.02) << "firing " << k + 1;
+  }
+  const auto samples = match_samples(log::read_stream(onboard_log.string(), "onboard.inertial"),
+                                     log::read_stream(plant_log, "plant.inertial"));
+  EXPECT_GT(samples.matched, 3000u);
+  EXPECT_GE(samples.matched, samples.recorded * 999 / 1000) << "the recorded samples are the plant's";
+  // Spread between two SYNCs, a sample's time is the plant's within a millisecond or so, and
+  // within a sample's length (16.7 ms) but after a late cycle; the first cycle's samples are
+  // what the sampler held since it started.
+  EXPECT_LT(samples.quantile(0.5), 0.002);
+  EXPECT_LT(samples.quantile(0.99), 0.02);
+
+  const auto result = dir_ / "fit.json";
+  ASSERT_EQ(testing::run_program({(bin / "flatfloor-calib").string(), onboard_log.string(),
+                                  "--vehicle", vehicle.string(), "-o", result.string()},
+                                 dir_ / "calib.txt"),
+            0)
+      << std::ifstream(dir_ / "calib.txt").rdbuf();
+  const auto fit = nlohmann::json::parse(std::ifstream(result));
+  int used = 0;
+  for (const auto& r : fit["runs"]) used += r.value("used", false);
+  EXPECT_EQ(used, 4) << "the four runs, found by the commands TOM-B took\n"
+                     << std::ifstream(dir_ / "calib.txt").rdbuf();
+  // config/plant.toml's sensors and thrust drop, and the frictions above. Real time on a shared
+  // machine adds timing scatter the fit's sigma does not know (docs/calibration.md, "On the
+  // vehicle": errors up to 0.1 % of the scales, 2 to 4 sigma); the bounds are several times
+  // that, and far inside what a broken record gives (a drive or samples out of step: 2 to 6 %).
+  const std::map<std::string, std::pair<double, double>> truth = {
+      {"gyro_scale", {1e-5, 0.005e-5}},         {"gyro_offset", {2e-4, 4e-6}},
+      {"accel_x_scale", {1e-5, 0.01e-5}},       {"friction_rotation", {0.005, 0.0001}},
+      {"friction_translation", {0.02, 0.0004}}, {"drop_factor", {0.8, 0.05}}};
+  int checked = 0;
+  for (const auto& p : fit["parameters"]) {
+    const auto it = truth.find(p["name"].get<std::string>());
+    if (it == truth.end()) continue;
+    ++checked;
+    ASSERT_TRUE(p["fitted"].get<bool>()) << it->first;
+    EXPECT_NEAR(p["value"].get<double>(), it->second.first, it->second.second) << it->first;
+  }
+  EXPECT_EQ(checked, static_cast<int>(truth.size()));
+}
+
+}  // namespace
+}  // namespace flatfloor::sim
