@@ -478,7 +478,14 @@ class FitProblem {
     bound(Parameter::thrust_x, 1e-9, big);
     bound(Parameter::thrust_y, 1e-9, big);
     bound(Parameter::thrust_turn, 1e-9, big);
-    bound(Parameter::drop_after, 1e-3, 60.0);
+    // The drop shows only if it leaves some firing after it: past that its time and size have
+    // no gradient, and a fit that wandered there stayed (a constant, lower thrust).
+    double longest = 0.0;
+    for (const Prepared* r : runs) longest = std::max(longest, r->longest_burst);
+    const double latest_drop = std::max(drop_after_guess, longest - options.min_firing_past_drop);
+    auto& drop_after = p[at(Parameter::drop_after)];
+    drop_after = std::min(drop_after, latest_drop);
+    bound(Parameter::drop_after, 1e-3, latest_drop);
     bound(Parameter::drop_factor, 0.01, 3.0);
     bound(Parameter::friction_translation, 0.0, big);
     bound(Parameter::friction_rotation, 0.0, big);

@@ -27,14 +27,16 @@ function(flatfloor_executable name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} flatfloor_options)
 endfunction()
 
-# flatfloor_test(NAME SOURCES ... DEPS ... LABELS ...): one GoogleTest program, registered with ctest.
+# flatfloor_test(NAME SOURCES ... DEPS ... LABELS ... [PROPERTIES ...]): one GoogleTest program,
+# registered with ctest (PROPERTIES: more ctest properties of its tests, e.g. RUN_SERIAL TRUE).
 # Label "unit" marks tests that the sanitizer build also runs. tests/common holds helpers they share.
 function(flatfloor_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main flatfloor_options)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
   target_compile_definitions(${name} PRIVATE
     FLATFLOOR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FLATFLOOR_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" ${ARG_PROPERTIES}
+                       DISCOVERY_TIMEOUT 60)
 endfunction()

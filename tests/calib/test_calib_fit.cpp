@@ -263,6 +263,24 @@ TEST(CalibFitCases, ABinNeverSpansAGapInTheSamples) {
     EXPECT_LT(std::abs(z(result[p], truth[static_cast<std::size_t>(p)])), 3.0) << info(p).name;
 }
 
+// tests/calib/data/realtime-ace.fflog: the executive's log of test_ace_vehicle's plan flown in
+// real time on a loaded machine (the plant of config/plant.toml with its frictions raised to
+// 0.005 rad/s^2 and 0.02 m/s^2). Its fit once wandered to a drop after the 1.2 s firings (1.86 s)
+// and stayed: a constant, lower thrust and the accelerometer scale 2.3 % high.
+TEST(CalibFitCases, ARealTimeFlightsThrustDropIsFoundWithinItsFirings) {
+  auto vehicle = onboard::load_vehicle_config(FLATFLOOR_SOURCE_DIR "/config/vehicle.toml");
+  vehicle.navcal = {0.0005, 0.0005, 0.0001};  // config/scenarios/calibration/plant.toml's
+  const auto read = read_log(FLATFLOOR_SOURCE_DIR "/tests/calib/data/realtime-ace.fflog",
+                             LogLayout::from_vehicle(vehicle));
+  ASSERT_EQ(read.runs.size(), 4u);
+  const auto result = fit(read.runs);
+  EXPECT_LT(result[Parameter::drop_after].value, 0.9);
+  EXPECT_NEAR(result[Parameter::drop_factor].value, 0.8, 0.03);
+  EXPECT_NEAR(result[Parameter::accel_x_scale].value, 1e-5, 0.005e-5);
+  EXPECT_NEAR(result[Parameter::gyro_scale].value, 1e-5, 0.005e-5);
+  EXPECT_NEAR(result[Parameter::friction_translation].value, 0.02, 0.0002);
+}
+
 class CalibFiles : public tests::TempDirTest {
  protected:
   CalibFiles() : TempDirTest("calib") {}

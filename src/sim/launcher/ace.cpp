@@ -1,5 +1,6 @@
 #include "flatfloor/sim/ace.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -10,6 +11,9 @@
 
 namespace flatfloor::sim {
 namespace {
+
+// s: how long the firing command repeats after its firing's end.
+constexpr double firing_hold = 1.0;
 
 // The streams the calibration reads from a plant log (docs/calibration.md).
 const char* const copied_streams[] = {"plant.inertial", "plant.navigation", "plant.counters"};
@@ -52,9 +56,11 @@ AceSchedule ace_schedule(const calib::AcePlan& plan, const onboard::VehicleConfi
     t += run.still_before;
     s.commands_csv += row(t, rotation ? firing : 0.0, run.type == calib::RunKind::translation_x ? firing : 0.0,
                           along_y ? firing : 0.0, 2);
-    t += run.firing_time;
-    s.commands_csv += row(t, 0.0, 0.0, 0.0, 2);  // the coast
-    t += run.coast_limit + run.still_after;
+    // The executive fires a command once however long it repeats: held past the firing, a
+    // command lost on the link or a late cycle delays the firing by a cycle instead of dropping it.
+    const double held = std::min(firing_hold, run.coast_limit / 2.0);
+    s.commands_csv += row(t + run.firing_time + held, 0.0, 0.0, 0.0, 2);  // the coast
+    t += run.firing_time + run.coast_limit + run.still_after;
   }
   s.duration = t;
   return s;

@@ -22,10 +22,18 @@ flatfloor_test(test_ace_run SOURCES test_ace_run.cpp DEPS nlohmann_json::nlohman
                LABELS scenario)
 add_dependencies(test_ace_run flatfloor-calib)
 # The plan flown on a TOM-B that runs by itself (flatfloor ace --link), in real time, and the
-# executive's own log fitted: the vehicle's half of issue 7.
+# executive's own log fitted: the vehicle's half of issue 7. Alone: a real-time flight beside
+# tests that run the loop at a hundred times real time on two cores is a loaded board's, whose
+# late cycles spoil the fit (docs/calibration.md, "On the vehicle").
 flatfloor_test(test_ace_vehicle SOURCES test_ace_vehicle.cpp
-               DEPS flatfloor_launcher flatfloor_log nlohmann_json::nlohmann_json LABELS scenario)
+               DEPS flatfloor_launcher flatfloor_log nlohmann_json::nlohmann_json LABELS scenario
+               PROPERTIES RUN_SERIAL TRUE)
+# The same over kernel CAN: only inside the vcan rig.
+flatfloor_test(test_ace_vehicle_vcan SOURCES test_ace_vehicle.cpp
+               DEPS flatfloor_launcher flatfloor_log nlohmann_json::nlohmann_json LABELS vcan)
+target_compile_definitions(test_ace_vehicle_vcan PRIVATE FLATFLOOR_ACE_VCAN=1)
 add_dependencies(test_ace_vehicle flatfloor-calib ${loop_programs})
+add_dependencies(test_ace_vehicle_vcan flatfloor-calib ${loop_programs})
 # The hold over kernel CAN: only inside the vcan rig.
 flatfloor_test(test_scenario_vcan SOURCES test_scenario_vcan.cpp DEPS nlohmann_json::nlohmann_json
                LABELS vcan)

@@ -33,12 +33,12 @@ TEST_F(Ace, EachRunIsAHeadingThenAStillAFiringAndACoast) {
             "t,yaw,x,y,z,pitch,roll,mode\n"
             "0,0.5,0,0,0,0,0,1\n"     // run 1: to its heading, the executive's own control
             "30,0,0,0,0,0,0,2\n"      // still
-            "32,0,-1.5,0,0,0,0,2\n"   // the firing, reverse along X
-            "33.5,0,0,0,0,0,0,2\n"    // the coast
+            "32,0,-1.5,0,0,0,0,2\n"   // the firing, reverse along X, repeated 1 s past its end
+            "34.5,0,0,0,0,0,0,2\n"    // the coast
             "44.5,0,0,0,0,0,0,1\n"    // run 2 (coast limit 10 s, still after 1 s)
             "74.5,0,0,0,0,0,0,2\n"
             "76.5,0.25,0,0,0,0,0,2\n"
-            "76.75,0,0,0,0,0,0,2\n");
+            "77.75,0,0,0,0,0,0,2\n");
   ASSERT_EQ(s.markers.size(), 4u);
   EXPECT_EQ(s.markers[1].t, 30.0);
   EXPECT_EQ(s.markers[1].run, 1);

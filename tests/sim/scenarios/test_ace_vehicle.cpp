@@ -1,8 +1,8 @@
 // Issue 7's hardware half: `flatfloor ace PLAN --link DEVICE` flies a plan on a TOM-B it did not
 // start, and `flatfloor-calib` fits the executive's own log. The vehicle here is what a board
 // runs: flatfloor-onboard by itself in real time, its link a pty (the board's serial line), its
-// devices flatfloor-plant's nodes on a private bus (the board's can0); the test is the vehicle's
-// operator and the ground's both, as on the floor.
+// devices flatfloor-plant's nodes on a private bus or, in the vcan rig, on vcan0 (the board's
+// can0); the test is the vehicle's operator and the ground's both, as on the floor.
 #include <gtest/gtest.h>
 
 #include <pty.h>
@@ -24,6 +24,13 @@
 
 #include "run_flatfloor.hpp"
 #include "temp_dir.hpp"
+
+#ifndef FLATFLOOR_ACE_VCAN
+#define FLATFLOOR_ACE_VCAN 0  // test_ace_vehicle_vcan (the vcan rig's) sets it to 1
+#endif
+#if FLATFLOOR_ACE_VCAN
+#define AceOnTheVehicle AceOnTheVehicleOverVcan  // ctest needs the two variants' names apart
+#endif
 
 namespace flatfloor::sim {
 namespace {
@@ -66,25 +73,44 @@ std::string quick_plant() {
   return tests::replaced(text, "rotational_friction = 0.0005 ", "rotational_friction = 0.005 ");
 }
 
-// The ACE firings in a counters stream: loads of six channels (both sides of a pair, or a couple)
-// with one count, in time order, as (t, count). The executive's stream has a row per load; the
-// plant's begins with loaded (channels loaded since its last row) and on, then the counts.
-std::vector<std::pair<double, double>> ace_loads(const std::vector<log::Sample>& rows,
-                                                 bool plant) {
-  const std::size_t first = plant ? 2 : 0;
-  std::vector<std::pair<double, double>> loads;
+// The executive's ACE firings: loads of six channels (both sides of a pair, or a couple) with one
+// count of whole major cycles.
+struct AceLoad {
+  double t = 0.0;  // s
+  std::vector<std::size_t> channels;
+  double count = 0.0;
+};
+
+std::vector<AceLoad> ace_loads(const std::vector<log::Sample>& rows) {
+  std::vector<AceLoad> loads;
   for (const auto& row : rows) {
-    if (plant && row.values[0] == 0.0) continue;
-    std::vector<double> counts;
-    for (std::size_t c = first; c < row.values.size(); ++c)
-      if (row.values[c] != 0.0) counts.push_back(row.values[c]);
-    // The control law's loads differ from channel to channel; an ACE firing's are whole 0.1 s.
-    const bool one_count =
-        std::adjacent_find(counts.begin(), counts.end(), std::not_equal_to<>()) == counts.end();
-    if (counts.size() == 6 && one_count && std::fmod(counts[0], 1000.0) == 0.0)
-      loads.push_back({static_cast<double>(row.t_ns) * 1e-9, counts[0]});
+    AceLoad load{static_cast<double>(row.t_ns) * 1e-9, {}, 0.0};
+    bool one_count = true;
+    for (std::size_t c = 0; c < row.values.size(); ++c) {
+      if (row.values[c] == 0.0) continue;
+      one_count = one_count && (load.channels.empty() || row.values[c] == load.count);
+      load.channels.push_back(c);
+      load.count = row.values[c];
+    }
+    if (load.channels.size() == 6 && one_count && std::fmod(load.count, 1000.0) == 0.0)
+      loads.push_back(load);
   }
   return loads;
+}
+
+// The plant's counter node took `load` within 20 ms: a row of its counters stream (loaded,
+// on, then ch1..ch40 left) with every channel of the load at its count, or a couple of ticks
+// less (the load's frames come one by one). The plant stamps the row with the tick it had
+// integrated to when the frames came, a little before the executive's stamp, taken as it sent.
+bool taken(const AceLoad& load, const std::vector<log::Sample>& plant_counters) {
+  return std::any_of(plant_counters.begin(), plant_counters.end(), [&](const log::Sample& row) {
+    const double t = static_cast<double>(row.t_ns) * 1e-9;
+    if (t < load.t - 0.005 || t > load.t + 0.02) return false;
+    return std::all_of(load.channels.begin(), load.channels.end(), [&](std::size_t c) {
+      const double left = row.values[2 + c];
+      return left <= load.count && left >= load.count - 20.0;
+    });
+  });
 }
 
 struct MatchedSamples {
@@ -123,7 +149,8 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
                                                 source / "config/scenarios/calibration/plant.toml"));
   const auto board = dir_ / "board";
   fs::create_directories(board);
-  const std::string bus = choose_bus("udp");
+  // The board's can0: kernel SocketCAN inside the vcan rig (label vcan), else a private UDP bus.
+  const std::string bus = FLATFLOOR_ACE_VCAN ? "vcan0" : choose_bus("udp");
   const auto onboard_log = board / "onboard.fflog";
   ProcessGroup tom_b(board);
   tom_b.start({"plant", bin / "flatfloor-plant",
@@ -162,14 +189,11 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
   // The executive's log holds what the vehicle did: every ACE firing it loaded is one the
   // plant's counter node took, and the samples it recorded are the plant's, near their times.
   const auto plant_log = (board / "plant.fflog").string();
-  const auto firings = ace_loads(log::read_stream(onboard_log.string(), "onboard.counters"), false);
-  const auto taken = ace_loads(log::read_stream(plant_log, "plant.counters"), true);
+  const auto firings = ace_loads(log::read_stream(onboard_log.string(), "onboard.counters"));
+  const auto counters = log::read_stream(plant_log, "plant.counters");
   ASSERT_EQ(firings.size(), 4u) << "one load per ACE firing";
-  ASSERT_EQ(taken.size(), firings.size());
-  for (std::size_t k = 0; k < firings.size(); ++k) {
-    EXPECT_EQ(firings[k].second, taken[k].second) << "firing " << k + 1;
-    EXPECT_NEAR(firings[k].first, taken[k].first, 0.02) << "firing " << k + 1;
-  }
+  for (std::size_t k = 0; k < firings.size(); ++k)
+    EXPECT_TRUE(taken(firings[k], counters)) << "firing " << k + 1 << " at " << firings[k].t;
   const auto samples = match_samples(log::read_stream(onboard_log.string(), "onboard.inertial"),
                                      log::read_stream(plant_log, "plant.inertial"));
   EXPECT_GT(samples.matched, 3000u);

@@ -54,6 +54,25 @@ TEST_F(Cli, ARunFolderHoldingOtherFilesIsRefused) {
   EXPECT_THAT(output(), HasSubstr("holds notes.md, which no run writes"));
 }
 
+// flatfloor ace --link: the simulated loop's options are refused, and a link that cannot open is
+// the mainframe's failure in its own words.
+TEST_F(Cli, AceOnTheVehicleRefusesTheSimulatedLoopsOptionsAndNamesAFailedLink) {
+  const std::string plan = FLATFLOOR_SOURCE_DIR "/config/ace/plan.toml";
+  EXPECT_EQ(run({"ace", plan, "--link", "/dev/null", "--scenario", "x.toml"}), 2);
+  EXPECT_THAT(output(), HasSubstr("--scenario excludes --link"));
+  EXPECT_EQ(run({"ace", plan, "--vehicle", "v.toml"}), 2);
+  EXPECT_THAT(output(), HasSubstr("--vehicle requires --link"));
+  EXPECT_EQ(run({"ace", plan, "--link", "/dev/null", "--vehicle", (dir_ / "none.toml").string()}), 2);
+  EXPECT_THAT(output(), HasSubstr("none.toml: cannot open the file for reading"));
+  const auto out = dir_ / "ground";
+  EXPECT_EQ(run({"ace", plan, "--link", (dir_ / "no-such-tty").string(), "--vehicle",
+                 FLATFLOOR_SOURCE_DIR "/config/vehicle.toml", "--out", out.string()}),
+            1);
+  EXPECT_THAT(output(), HasSubstr("flatfloor ace: failed: mainframe exited with status"));
+  EXPECT_THAT(output(), HasSubstr("no-such-tty"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "ground.commands.csv")) << "the schedule it flew";
+}
+
 TEST_F(Cli, LogCsv) {
   {
     log::Writer w((dir_ / "a.fflog").string(), "test");
