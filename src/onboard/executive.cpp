@@ -98,7 +98,7 @@ Telemetry Executive::major_cycle(const Command* command, Devices& devices) {
   }
   ++cycles_since_reading_;
   if (status == DeviceStatus::not_ready) {
-    if (!firing_ace(command_ok)) return finish(telemetry, Hold::not_ready, devices);
+    if (!ace_under_way(command_ok)) return finish(telemetry, Hold::not_ready, devices);
     // An ACE firing is open loop and bounded by its one load: a reading missed leaves a gap in
     // the calibration's record, no reason to cut the firing (the watchdog and a failure still
     // do). Nothing new is loaded until the readings are back.
@@ -121,8 +121,10 @@ Telemetry Executive::major_cycle(const Command* command, Devices& devices) {
   return finish(telemetry, control(devices, telemetry), devices);
 }
 
-bool Executive::firing_ace(bool command_ok) const {
-  return command_ok && have_command_ && command_.mode == CommandMode::ace &&
+// An ACE cycle has run since control (ace_firing turned the control law's thrusters off and
+// zeroed the DACs), and this cycle's command is ACE too.
+bool Executive::ace_under_way(bool command_ok) const {
+  return ace_has_loaded_ && command_ok && have_command_ && command_.mode == CommandMode::ace &&
          missed_commands_ < config_.link_watchdog_cycles;
 }
 

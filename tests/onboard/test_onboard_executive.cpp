@@ -182,7 +182,6 @@ TEST_F(ExecutiveCycle, AnUnknownModeIsPositionControlAndCounted) {
 
 TEST_F(ExecutiveCycle, AnAceFiringLoadsOnceWhileItRepeatsAndStopsTheMotors) {
   const Command fire{0.0, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
-  vehicle_.inertial.samples.count = 6;
   auto t = cycle(fire);
   EXPECT_EQ(t.hold, Hold::none);
   EXPECT_EQ(vehicle_.journal, (Journal{"all_off", "dacs", "load"}));
@@ -196,7 +195,6 @@ TEST_F(ExecutiveCycle, AnAceFiringLoadsOnceWhileItRepeatsAndStopsTheMotors) {
 
 // An ACE run's still period is still: what the control law's last load still fires goes off.
 TEST_F(ExecutiveCycle, EnteringAceFromControlTurnsTheThrustersOff) {
-  vehicle_.inertial.samples.count = 6;
   cycle(position_x(0.15));
   ASSERT_NE(vehicle_.counters.remaining, JetBuffer{});
   const Command coast{0.0, 0.0, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
@@ -217,6 +215,17 @@ TEST_F(ExecutiveCycle, TheInertialReadingMissingHoldsOnlyWhenTheRatesComeFromIt)
   vehicle_.inertial.status = DeviceStatus::failure;
   t = cycle(position_x(0.15));
   EXPECT_EQ(t.flag, Flag::hardware_failure) << "a failed node is a failure whoever needs it";
+}
+
+TEST(Executive, WithInertialRatesAMissingInertialReadingHolds) {
+  auto c = simple_vehicle();
+  c.rate_source = RateSource::inertial;
+  Executive executive(c);
+  FakeVehicle vehicle;  // the sampler answers with no samples
+  const auto command = position_x(0.15);
+  const auto t = executive.major_cycle(&command, vehicle.devices);
+  EXPECT_EQ(t.hold, Hold::not_ready);
+  EXPECT_EQ(vehicle.journal, safe_outputs);
 }
 
 // A late cycle in an ACE firing: FLAG 1 and a gap in the record, the firing runs on.
@@ -244,6 +253,19 @@ TEST_F(ExecutiveCycle, AReadingMissedInAnAceFiringLeavesItRunning) {
   EXPECT_EQ(vehicle_.journal, safe_outputs);
 }
 
+// The first ACE cycle is the one that stops the control law's thrusters and motors: met by a
+// reading not ready, it holds like any control cycle would.
+TEST_F(ExecutiveCycle, AReadingMissedAsAceBeginsHoldsWithEverythingSafe) {
+  cycle(position_x(0.15));
+  ASSERT_NE(vehicle_.counters.remaining, JetBuffer{});
+  vehicle_.navigation.status = DeviceStatus::not_ready;
+  const Command still{0.0, 0.0, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
+  const auto t = cycle(still);
+  EXPECT_EQ(t.hold, Hold::not_ready);
+  EXPECT_EQ(vehicle_.journal, safe_outputs);
+  EXPECT_EQ(vehicle_.counters.remaining, JetBuffer{});
+}
+
 TEST(Executive, WithoutAnInertialNodeItIsNeverRead) {
   auto c = simple_vehicle();
   c.inertial_node = false;
@@ -258,7 +280,6 @@ TEST(Executive, WithoutAnInertialNodeItIsNeverRead) {
 
 TEST_F(ExecutiveCycle, AnAceFiringItCannotFireHoldsAndIsCounted) {
   const Command both{0.5, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
-  vehicle_.inertial.samples.count = 6;
   const auto t = cycle(both);
   EXPECT_EQ(t.hold, Hold::no_command);
   EXPECT_EQ(t.unknown_modes, 1u);

@@ -345,7 +345,6 @@ TEST_F(OnboardRunner, EachCommandTakenIsRecordedBeforeItsCycle) {
   cycle();
   EXPECT_TRUE(recorder.commands.empty());
   const Command ace{0.0, 0.5, 0.0, 0.0, 0.0, 0.0, CommandMode::ace};
-  fake_.inertial.samples.count = 6;
   mainframe_.send(ace);
   cycle();
   EXPECT_EQ(fake_.journal, (Journal{"command", "all_off", "dacs", "load"}));

@@ -67,7 +67,7 @@ class Executive {
   bool accept(const Command* command);
   Hold control(Devices& devices, Telemetry& telemetry);
   Hold ace_firing(Devices& devices, Telemetry& telemetry);
-  bool firing_ace(bool command_ok) const;
+  bool ace_under_way(bool command_ok) const;
   Telemetry finish(Telemetry telemetry, Hold hold, Devices& devices);
 
   VehicleConfig config_;
