@@ -7,6 +7,7 @@
 
 #include <array>
 #include <chrono>
+#include <functional>
 #include <cstdint>
 #include <vector>
 
@@ -47,6 +48,9 @@ class Node {
   // node): polls and advances until it has handled `frames` frames or `timeout` passed.
   void run(std::uint64_t frames, std::chrono::milliseconds timeout);
 
+  // Called on each SYNC before the node answers it: a synchronous node's readings are of that
+  // instant (the plant in real time, docs/plant.md).
+  void set_before_sync(std::function<void()> hook) { before_sync_ = std::move(hook); }
   // A dead node sends nothing and handles nothing (its heartbeat stops).
   void set_alive(bool alive) { alive_ = alive; }
   void send_emergency(std::uint16_t code, std::uint8_t error_register = 1);
@@ -79,6 +83,7 @@ class Node {
   std::chrono::nanoseconds since_heartbeat_{0};
   std::chrono::nanoseconds since_sync_{0};
   bool sync_lost_ = false;
+  std::function<void()> before_sync_;
   bool alive_ = true;
 };
 

@@ -73,4 +73,10 @@ void NodeSet::advance(std::chrono::nanoseconds dt) {
     n->advance(dt);
 }
 
+void NodeSet::before_sync(const std::function<void()>& hook) {
+  for (Node* n : std::initializer_list<Node*>{&counters_, &dacs_, &resolvers_, &inertial_,
+                                              &navigation_})
+    n->set_before_sync(hook);
+}
+
 }  // namespace flatfloor::plant

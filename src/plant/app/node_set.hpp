@@ -28,6 +28,8 @@ class NodeSet {
   void wait(int fd, std::chrono::milliseconds timeout);
   // Every node's time moves on: heartbeats, the down counters' ticks, the SYNC watchdog.
   void advance(std::chrono::nanoseconds dt);
+  // `hook` runs whenever a node has a SYNC to answer, before it answers (Node::set_before_sync).
+  void before_sync(const std::function<void()>& hook);
 
   DownCounterNode& counters() { return counters_; }
   const DownCounterNode& counters() const { return counters_; }

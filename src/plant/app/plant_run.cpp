@@ -68,15 +68,18 @@ PlantRun::PlantRun(const PlantSettings& settings, const std::string& bus,
 }
 
 void PlantRun::serve(std::int64_t t_ns) {
+  serving_ns_ = t_ns;
   nodes_.serve([&](const can::Frame& f) {
     ++frames_;
     if (from_host(f)) ++host_frames_;
     log_.frame(log_base_ns_ + t_ns, f);
-    // The monitor sees a frame before the nodes poll for it: they answer this SYNC with the
-    // cycle it closes.
-    if (synchronous_ && f.id == function::sync && !f.error && !f.extended && !f.remote)
-      on_sync(t_ns);
   });
+}
+
+void PlantRun::set_synchronous() {
+  // Each node that has this SYNC to answer asks first; the first closes the cycle, the others
+  // find it closed.
+  nodes_.before_sync([this] { on_sync(serving_ns_); });
 }
 
 void PlantRun::apply_faults() {

@@ -1,7 +1,8 @@
 #pragma once
 // One run of the plant, whatever drives its clock: the dynamics, the sensors, the device nodes
-// and the log, advanced a sample span at a time (a major cycle is inertial_samples spans). The
-// lockstep and real-time loops (process.cpp) decide when.
+// and the log, advanced a sample span at a time in lockstep (a major cycle is inertial_samples
+// spans), and up to each frame in real time. The lockstep and real-time loops (process.cpp)
+// decide when.
 
 #include <array>
 #include <cstdint>
@@ -41,11 +42,11 @@ class PlantRun {
   void integrate_cycle();
 
   // Real time (docs/plant.md, "Real time"): the nodes are synchronous, as CANopen's are. Once
-  // set, every SYNC the monitor sees ends the cycle at its tick: the open span closes (so the
+  // set, every SYNC ends the cycle at its tick before the nodes answer it: the open span closes (so the
   // sampler sends what it took since the last SYNC) and the resolvers and the navigation fix
   // read the base then. The spans before the last close by time, and so does the last if the
   // SYNC is more than a span late.
-  void set_synchronous() { synchronous_ = true; }
+  void set_synchronous();
   // Integrates up to `t_ns` (whole ticks): whatever the nodes hold now (a load that has just
   // come) is in force from here.
   void advance_to(std::int64_t t_ns);
@@ -89,7 +90,7 @@ class PlantRun {
   std::int64_t span_ = 0;  // the open span of the current cycle
   std::int64_t open_ticks_ = 0;  // integrated of it so far
   std::int64_t cycle_start_ns_ = 0;
-  bool synchronous_ = false;
+  std::int64_t serving_ns_ = 0;  // the time serve() handles frames at
   bool cycle_began_at_sync_ = false;
   std::uint64_t cycles_ = 0;
   std::uint64_t host_frames_ = 0;

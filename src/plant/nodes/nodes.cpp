@@ -58,6 +58,7 @@ bool Node::poll() {
       ++counters_.syncs;
       since_sync_ = {};
       sync_lost_ = false;
+      if (before_sync_) before_sync_();
       on_sync(counter);
       continue;
     }
