@@ -21,8 +21,6 @@
 
 namespace {
 
-constexpr int samples_per_cycle = 6;  // what the sampler takes between SYNCs (GYRBUF: 3 x 6)
-
 using namespace flatfloor;
 using namespace std::chrono_literals;
 
@@ -68,7 +66,7 @@ void BM_MajorCycleLoopback(benchmark::State& state) {
   for (auto _ : state) {
     now += config.heartbeat_period;
     for (auto* n : nodes) n->advance(config.heartbeat_period);
-    for (int s = 0; s < samples_per_cycle; ++s) inertial.add_sample({1, 2, 3});
+    for (std::size_t s = 0; s < onboard::gyrbuf_samples; ++s) inertial.add_sample({1, 2, 3});
     net.sync();
     benchmark::DoNotOptimize(net.collect(20ms));
     net.devices().counters.load(jets);
@@ -85,7 +83,7 @@ BENCHMARK(BM_MajorCycleLoopback);
 int major_cycle_bits(int load_frames) {
   int bits = drivers::worst_case_bits(1);                                     // SYNC
   bits += drivers::worst_case_bits(8) + 2 * drivers::worst_case_bits(7);     // CTR, DAC, RES
-  bits += samples_per_cycle * drivers::worst_case_bits(8);                   // IMU_SAMPLE
+  bits += static_cast<int>(onboard::gyrbuf_samples) * drivers::worst_case_bits(8);  // IMU_SAMPLE
   bits += drivers::worst_case_bits(7);                                       // NAV_FIX
   bits += load_frames * drivers::worst_case_bits(6);                         // CTR_LOAD
   bits += drivers::worst_case_bits(6) + drivers::worst_case_bits(7);         // DAC_SET + echo

@@ -480,9 +480,8 @@ class FitProblem {
     bound(Parameter::thrust_turn, 1e-9, big);
     // The drop shows only if it leaves some firing after it: past that its time and size have
     // no gradient, and a fit that wandered there stayed (a constant, lower thrust).
-    double longest = 0.0;
-    for (const Prepared* r : runs) longest = std::max(longest, r->longest_burst);
-    const double latest_drop = std::max(drop_after_guess, longest - options.min_firing_past_drop);
+    const double latest_drop = std::max(
+        drop_after_guess, support_of(runs).longest_burst - options.min_firing_past_drop);
     auto& drop_after = p[at(Parameter::drop_after)];
     drop_after = std::min(drop_after, latest_drop);
     bound(Parameter::drop_after, 1e-3, latest_drop);

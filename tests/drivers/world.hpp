@@ -36,8 +36,7 @@ struct WorldConfig {
   std::chrono::nanoseconds period = 100ms;  // major cycle
   std::chrono::nanoseconds tick = 1ms;      // the down counters' clock
   int resolver_bits = 12;
-  std::size_t samples_per_cycle = 6;  // what the sampler takes between SYNCs (GYRBUF: 3 x 6)
-  bool feed_samples = true;  // the sampler gets samples_per_cycle samples every cycle
+  bool feed_samples = true;  // the sampler gets GYRBUF's six samples every cycle
 };
 
 class Buses {
@@ -122,7 +121,7 @@ class World {
     const auto deadline = k * config.period;
     if (deadline > now) advance(deadline - now);
     if (config.feed_samples)
-      for (std::size_t s = 0; s < config.samples_per_cycle; ++s)
+      for (std::size_t s = 0; s < onboard::gyrbuf_samples; ++s)
         inertial.add_sample({static_cast<std::int16_t>(s), static_cast<std::int16_t>(10 + s),
                              static_cast<std::int16_t>(-20 - static_cast<int>(s))});
     net.sync();

@@ -50,7 +50,8 @@ struct LogRuns {
 // holds ACE run `index` of the plan, 1-based; 0: no run, e.g. the executive turning the base to
 // the next heading) a run is the span its marker opens. Without it, the executive's commands
 // (onboard.command, column "mode") mark the runs: the k-th span of consecutive ACE firing commands
-// (mode 2) is run k from its first command on, until the next other command. Without either, a
+// (mode 2) is run k from its second command on (the first ACE cycle stops what the control law
+// still fires), until the next other command. Without either, a
 // run per firing (firings closer together than the base takes to stop make one run), each from
 // midway through the still time before it to midway through the still time after it. Runs are
 // named "<file name>#<k>"; a span whose firings are no ACE run (a mix of translation and

@@ -54,6 +54,8 @@ class Resolvers {
 // GYRBUF: the samples of the last major cycle, evenly spaced, of the gyro (yaw rate) and the two
 // accelerometers along body X and Y. The listing takes 6 per channel (GYRBUF(18)).
 constexpr std::size_t max_inertial_samples = 16;
+// GYRBUF(18)'s six per channel: what the sampler takes between two SYNCs at its nominal rate.
+constexpr std::size_t gyrbuf_samples = 6;
 struct InertialSamples {
   std::array<std::array<double, max_inertial_samples>, 3> channel{};  // gyro, accel x, accel y
   std::size_t count = 0;                                              // samples per channel

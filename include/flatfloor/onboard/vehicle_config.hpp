@@ -84,10 +84,10 @@ struct VehicleConfig {
   int link_watchdog_cycles = 3;       // K: major cycles without a valid command -> safe hold
   RateSource rate_source = RateSource::navigation;
   // The gyro and accelerometer node is on the bus (TOM-B carries them, ch. 1): the executive
-  // reads it every major cycle and waits for it at the cycle's start. Its reading holds the
-  // vehicle only when something needs it: the inertial rates, or an ACE firing, whose record is
-  // the calibration's data (docs/calibration.md). Without it the rates must come from the
-  // navigation.
+  // reads it every major cycle for the record (the ACE runs' data, docs/calibration.md) and
+  // waits for it at the cycle's start. Its reading not ready holds the vehicle only with the
+  // inertial rates; its failure always. Without it the rates must come from the navigation.
+  // INITOM.DAT has no such record: true, TOM-B's.
   bool inertial_node = true;
   ControlLaw control_law = ControlLaw::profile;
 

@@ -33,7 +33,7 @@ struct CollectBudget {
 
 // "can": the CAN drivers (src/drivers, docs/can.md) on `interface` (a SocketCAN interface; in the
 // host build also udp:GROUP:PORT, the simulation's userspace bus), the nodes present as the
-// vehicle data says (motors with DOF > 3, the sampler with the inertial rate source), their
+// vehicle data says (motors with DOF > 3, the sampler with executive.inertial_node), their
 // heartbeats timed on `clock`. Throws std::runtime_error (std::system_error for the socket)
 // saying why a set cannot be made.
 std::unique_ptr<DeviceSet> make_devices(const std::string& kind, const std::string& interface,

@@ -85,6 +85,19 @@ int run(const std::string& scenario_file, const std::string& summary_json, const
   return report.summary.passed() ? 0 : exit_failed;
 }
 
+// The ACE schedule's commands, beside the run folder (which a launch empties first):
+// DIR.commands.csv. Returns the file.
+fs::path write_schedule(const fs::path& run_dir, const sim::AceSchedule& schedule) {
+  // "out/ace/" names the folder out/ace, not a file in it.
+  const fs::path dir = run_dir.has_filename() ? run_dir : run_dir.parent_path();
+  fs::create_directories(dir.parent_path().empty() ? fs::path(".") : dir.parent_path());
+  const fs::path commands = dir.string() + ".commands.csv";
+  std::ofstream out(commands);
+  out << schedule.commands_csv;
+  if (!out.flush()) throw std::runtime_error(commands.string() + ": cannot write");
+  return commands;
+}
+
 // flatfloor ace PLAN: the plan as a scenario on the base's closed loop, then the ACE log.
 int ace(const std::string& plan_file, const std::string& base, const std::string& out,
         const std::string& bus, double reposition, bool plots) {
@@ -96,12 +109,7 @@ int ace(const std::string& plan_file, const std::string& base, const std::string
     const auto plan = flatfloor::calib::load_ace_plan(plan_file);
     const auto vehicle = flatfloor::onboard::load_vehicle_config(scenario.onboard.vehicle.string());
     schedule = sim::ace_schedule(plan, vehicle, reposition);
-    // Beside the run folder, which the launcher empties first.
-    const fs::path run_dir = out.empty() ? fs::path("out") / scenario.name : fs::path(out);
-    fs::create_directories(run_dir.parent_path().empty() ? fs::path(".") : run_dir.parent_path());
-    commands = run_dir.string() + ".commands.csv";
-    std::ofstream(commands) << schedule.commands_csv;
-    if (!fs::exists(commands)) throw std::runtime_error(commands.string() + ": cannot write");
+    commands = write_schedule(out.empty() ? fs::path("out") / scenario.name : fs::path(out), schedule);
     scenario.mainframe.commands = commands;
     scenario.duration = schedule.duration;
   } catch (const std::exception& e) {
@@ -141,10 +149,7 @@ int ace_on_link(const std::string& plan_file, const std::string& vehicle_file,
     const auto vehicle = flatfloor::onboard::load_vehicle_config(vehicle_file);
     schedule = sim::ace_schedule(plan, vehicle, reposition);
     run.run_dir = out.empty() ? fs::path("out") / "ace-vehicle" : fs::path(out);
-    fs::create_directories(run.run_dir.parent_path().empty() ? fs::path(".") : run.run_dir.parent_path());
-    run.commands = run.run_dir.string() + ".commands.csv";
-    std::ofstream(run.commands) << schedule.commands_csv;
-    if (!fs::exists(run.commands)) throw std::runtime_error(run.commands.string() + ": cannot write");
+    run.commands = write_schedule(run.run_dir, schedule);
   } catch (const std::exception& e) {
     std::cerr << "flatfloor ace: " << e.what() << '\n';
     return exit_bad_input;

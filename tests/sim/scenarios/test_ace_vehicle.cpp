@@ -199,7 +199,7 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
   EXPECT_GT(samples.matched, 3000u);
   EXPECT_GE(samples.matched, samples.recorded * 999 / 1000) << "the recorded samples are the plant's";
   // Spread between two SYNCs, a sample's time is the plant's within a millisecond or so, and
-  // within two samples' length (16.7 ms each) but after a late cycle (15 ms at the 99th
+  // within about two samples' length (16.7 ms each) but after a late cycle (15 ms at the 99th
   // percentile on the host, 22 ms in the rig's emulated machine); the first cycle's samples
   // are what the sampler held since it started. A period off (a stamp at the wrong SYNC) is 100.
   EXPECT_LT(samples.quantile(0.5), 0.002);

@@ -66,11 +66,12 @@ TEST_F(Cli, AceOnTheVehicleRefusesTheSimulatedLoopsOptionsAndNamesAFailedLink) {
   EXPECT_THAT(output(), HasSubstr("none.toml: cannot open the file for reading"));
   const auto out = dir_ / "ground";
   EXPECT_EQ(run({"ace", plan, "--link", (dir_ / "no-such-tty").string(), "--vehicle",
-                 FLATFLOOR_SOURCE_DIR "/config/vehicle.toml", "--out", out.string()}),
+                 FLATFLOOR_SOURCE_DIR "/config/vehicle.toml", "--out", out.string() + "/"}),
             1);
   EXPECT_THAT(output(), HasSubstr("flatfloor ace: failed: mainframe exited with status"));
   EXPECT_THAT(output(), HasSubstr("no-such-tty"));
-  EXPECT_TRUE(std::filesystem::exists(dir_ / "ground.commands.csv")) << "the schedule it flew";
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "ground.commands.csv"))
+      << "the schedule it flew, beside the run folder however --out ends";
 }
 
 TEST_F(Cli, LogCsv) {

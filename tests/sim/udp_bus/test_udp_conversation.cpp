@@ -24,7 +24,6 @@ using namespace std::chrono_literals;
 
 struct UdpWorld {
   static constexpr auto period = 100ms;
-  static constexpr std::int16_t samples_per_cycle = 6;  // GYRBUF: 3 x 6
 
   can::testing::Address address = can::testing::fresh_address();
   NetworkConfig config;
@@ -72,7 +71,7 @@ struct UdpWorld {
     ++k;
     const auto deadline = k * std::chrono::nanoseconds(period);
     if (deadline > now) advance(deadline - now);
-    for (std::int16_t s = 0; s < samples_per_cycle; ++s) {
+    for (std::int16_t s = 0; s < static_cast<std::int16_t>(onboard::gyrbuf_samples); ++s) {
       inertial.add_sample({s, static_cast<std::int16_t>(10 + s), static_cast<std::int16_t>(-s)});
     }
     net.sync();
@@ -91,7 +90,7 @@ TEST(UdpConversation, CyclesWritesAndReadBacksOverRealSockets) {
   EXPECT_EQ(fix.x, 1234.0);
   onboard::InertialSamples samples;
   ASSERT_EQ(world.net.devices().inertial.read(samples), onboard::DeviceStatus::ok);
-  EXPECT_EQ(samples.count, static_cast<std::size_t>(UdpWorld::samples_per_cycle));
+  EXPECT_EQ(samples.count, onboard::gyrbuf_samples);
 
   const onboard::DacCounts counts{100, -2047, 2047};
   ASSERT_EQ(world.net.devices().dacs.set(counts), onboard::DeviceStatus::ok);
