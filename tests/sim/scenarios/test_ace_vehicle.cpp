@@ -198,12 +198,13 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
                                      log::read_stream(plant_log, "plant.inertial"));
   EXPECT_GT(samples.matched, 3000u);
   EXPECT_GE(samples.matched, samples.recorded * 999 / 1000) << "the recorded samples are the plant's";
-  // Spread between two SYNCs, a sample's time is the plant's within a millisecond or so, and
-  // within about two samples' length (16.7 ms each) but after a late cycle (15 ms at the 99th
-  // percentile on the host, 22 ms in the rig's emulated machine); the first cycle's samples
-  // are what the sampler held since it started. A period off (a stamp at the wrong SYNC) is 100.
-  EXPECT_LT(samples.quantile(0.5), 0.002);
-  EXPECT_LT(samples.quantile(0.99), 0.035);
+  // Spread between two SYNCs, a sample's time is the plant's within a few milliseconds (median
+  // 0.2 ms on the host, 2.8 in the rig's emulated machine), and within three samples' length
+  // (16.7 ms each) but after a late cycle (99th percentile 15 ms on the host, 22 in the rig);
+  // the first cycle's samples are what the sampler held since it started. A stamp at the wrong
+  // SYNC is a period off, 100 ms.
+  EXPECT_LT(samples.quantile(0.5), 0.005);
+  EXPECT_LT(samples.quantile(0.99), 0.05);
 
   const auto result = dir_ / "fit.json";
   ASSERT_EQ(testing::run_program({(bin / "flatfloor-calib").string(), onboard_log.string(),
