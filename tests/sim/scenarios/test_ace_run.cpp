@@ -22,6 +22,14 @@ class AceRun : public tests::TempDirTest {
   AceRun() : TempDirTest("flatfloor-ace-run") {}
 };
 
+// `flatfloor ace` flies the shipped plan on the base scenario into `out`; its exit status.
+int fly_shipped_plan(const std::filesystem::path& out, const std::filesystem::path& output) {
+  return testing::run_program({testing::launcher, "ace", FLATFLOOR_SOURCE_DIR "/config/ace/plan.toml",
+                               "--scenario", FLATFLOOR_SOURCE_DIR "/config/ace/base.toml", "--out",
+                               out.string(), "--no-plots"},
+                              output);
+}
+
 // Fits `log` and checks that config/plant.toml's sensors and ch. 4.4 effects lie within 3 of the
 // reported sigmas, every run of the plan used.
 void expect_plant_found(const std::filesystem::path& log, const std::filesystem::path& vehicle,
@@ -57,12 +65,7 @@ void expect_plant_found(const std::filesystem::path& log, const std::filesystem:
 // vehicle's record, its commands marking the runs) both find the plant's sensors.
 TEST_F(AceRun, ThePlanFliesThroughTheExecutiveAndTheFitFindsThePlantsSensors) {
   const auto out = dir_ / "ace";
-  ASSERT_EQ(testing::run_program({testing::launcher, "ace", FLATFLOOR_SOURCE_DIR "/config/ace/plan.toml",
-                                  "--scenario", FLATFLOOR_SOURCE_DIR "/config/ace/base.toml",
-                                  "--out", out.string(), "--no-plots"},
-                                 dir_ / "ace.txt"),
-            0)
-      << std::ifstream(dir_ / "ace.txt").rdbuf();
+  ASSERT_EQ(fly_shipped_plan(out, dir_ / "ace.txt"), 0) << std::ifstream(dir_ / "ace.txt").rdbuf();
   expect_plant_found(out / "ace.fflog", out / "vehicle.toml", dir_);
   expect_plant_found(out / "onboard.fflog", out / "vehicle.toml", dir_);
 }
@@ -95,11 +98,7 @@ double first_number(const std::string& text, const std::string& key) {
 // Closing the loop (issue 7): the hold with inertial rates, before and after the fit's fragment.
 TEST_F(AceRun, TheFittedSensorsImproveTheRateEstimatesAndTheHold) {
   const auto out = dir_ / "ace";
-  ASSERT_EQ(testing::run_program({testing::launcher, "ace", FLATFLOOR_SOURCE_DIR "/config/ace/plan.toml",
-                                  "--scenario", FLATFLOOR_SOURCE_DIR "/config/ace/base.toml",
-                                  "--out", out.string(), "--no-plots"},
-                                 dir_ / "ace.txt"),
-            0);
+  ASSERT_EQ(fly_shipped_plan(out, dir_ / "ace.txt"), 0);
   const auto fragment = dir_ / "fragment.toml";
   ASSERT_EQ(testing::run_program({FLATFLOOR_BINARY_DIR "/bin/flatfloor-calib", (out / "ace.fflog").string(),
                                   "--vehicle", (out / "vehicle.toml").string(), "-o",
