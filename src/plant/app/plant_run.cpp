@@ -219,7 +219,6 @@ void PlantRun::advance_to(std::int64_t t_ns) {
     if (span_ < samples_) continue;
     close_cycle();
     cycle_began_at_sync_ = false;
-    log_.flush();
   }
 }
 
@@ -230,7 +229,6 @@ void PlantRun::on_sync(std::int64_t t_ns) {
   if (span_ == 0) return;
   close_cycle();
   cycle_began_at_sync_ = true;
-  log_.flush();
 }
 
 void PlantRun::integrate_cycle() {

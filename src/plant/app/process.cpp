@@ -28,6 +28,8 @@ constexpr auto follower_timeout = 60s;
 constexpr auto frames_timeout = 10s;
 // The longest wait on the buses before the loop looks around again.
 constexpr auto poll_slice = 20ms;
+// Real time: the longest the base goes unintegrated between frames (20 counter ticks).
+constexpr auto realtime_slice = 2ms;
 
 std::atomic<bool> stop_requested{false};
 extern "C" void on_stop(int) { stop_requested = true; }
@@ -113,14 +115,21 @@ void run_lockstep(PlantRun& run, const ProcessOptions& o, std::optional<std::int
 }
 
 // Real time: on CLOCK_MONOTONIC, the base integrated up to each frame as it comes, so that a load
-// fires from the tick it arrived in and a SYNC finds the nodes' readings of that instant.
+// fires from the tick it arrived in and a SYNC finds the nodes' readings of that instant. Between
+// frames it is kept within a slice of the clock: a SYNC then finds at most a slice to integrate
+// before the nodes answer it, as a real node answers at once (a span's worth took 2-5 ms in the
+// vcan rig's emulated machine, and a tenth of the cycles missed the executive's 10 ms budget).
+// The log is written once the nodes have answered the SYNC that closed a cycle.
 void run_realtime(PlantRun& run, Clock::time_point start, std::optional<std::int64_t> duration_ns) {
   run.set_synchronous();
   const auto now = [&] { return (Clock::now() - start).count(); };
   while (!finished(run, duration_ns) && !stop_requested) {
-    const auto due = start + std::chrono::nanoseconds(run.span_close_ns());
+    const auto due = std::min(start + std::chrono::nanoseconds(run.span_close_ns()),
+                              Clock::now() + realtime_slice);
+    const auto cycles = run.cycles();
     run.advance_to(now());
     run.serve(now());
+    if (run.cycles() != cycles) run.flush();
     if (Clock::now() < due) run.wait(-1, until(due));
   }
   run.flush();
