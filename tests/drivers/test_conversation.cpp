@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <string>
+
 #include "flatfloor/can/error_frame.hpp"
 #include "flatfloor/onboard/executive.hpp"
 #include "../onboard/simple_vehicle.hpp"
@@ -178,6 +181,10 @@ TEST_F(Conversation, AStoppedHeartbeatIsDetectedWithinThreePeriods) {
   EXPECT_EQ(world->net.fault(), Fault::heartbeat_lost);
   EXPECT_EQ(world->net.fault_node(), world->resolvers.id());
   EXPECT_LE(world->net.fault_time() - last_heartbeat, 3 * world->config.period);
+  char at[32];
+  std::snprintf(at, sizeof at, "%.3f", std::chrono::duration<double>(world->net.fault_time()).count());
+  EXPECT_EQ(world->net.fault_report(),
+            std::string("heartbeat lost: the resolver node (0x12), at t = ") + at + " s");
   EXPECT_EQ(counters().heartbeat_losses, 1U);
   onboard::NavigationFix fix;
   EXPECT_EQ(devices().navigation.read(fix), DeviceStatus::failure);
@@ -189,6 +196,9 @@ TEST_F(Conversation, AnEmergencyLatchesAFailureAndOnlySafeCommandsGoOut) {
   world->cycle();
   EXPECT_EQ(world->net.fault(), Fault::emergency);
   EXPECT_EQ(world->net.fault_code(), emergency_code::output_current);
+  EXPECT_EQ(world->net.fault_report().rfind("emergency: the DAC node (0x11), error code 0x2310, at t = ", 0),
+            0U)
+      << world->net.fault_report();
   onboard::JetBuffer jets{};
   jets[4] = 10;
   EXPECT_EQ(devices().counters.load(jets), DeviceStatus::failure);
@@ -201,7 +211,24 @@ TEST_F(Conversation, AnErrorResetEmergencyIsCountedOnly) {
   world->navigation.send_emergency(emergency_code::reset, 0);
   ASSERT_TRUE(world->cycle());
   EXPECT_EQ(world->net.fault(), Fault::none);
+  EXPECT_EQ(world->net.fault_report(), "") << "nothing to report";
   EXPECT_EQ(counters().emergencies, 1U);
+}
+
+// What the operator reads when TOM-B stops on a hardware failure: every node by its name.
+TEST(FaultReport, NamesEveryNodeAndTheBus) {
+  const std::string names[] = {"the down-counter node (0x10)", "the DAC node (0x11)",
+                               "the resolver node (0x12)", "the gyro/accelerometer node (0x13)",
+                               "the navigation node (0x14)"};
+  for (std::size_t k = 0; k < std::size(names); ++k) {
+    const auto& name = names[k];
+    World world;
+    ASSERT_TRUE(world.cycle());
+    world.nodes()[k]->send_emergency(emergency_code::output_current);
+    world.cycle();
+    EXPECT_EQ(world.net.fault_report().rfind("emergency: " + name + ", error code 0x2310, at t = ", 0), 0U)
+        << world.net.fault_report();
+  }
 }
 
 TEST_F(Conversation, ReadBackDisagreeingWithTheWriteIsAFailure) {
@@ -251,6 +278,7 @@ TEST_F(Conversation, ErrorPassiveIsDegradedAndBusOffIsAFailureWithSafeRestart) {
   ASSERT_EQ(devices().dacs.set({40, 40, 40}), DeviceStatus::ok);
   world->buses.inject_error(error_frame(can::error_class::bus_off));
   ASSERT_TRUE(world->until([&] { return world->net.fault() == Fault::bus_off; }));
+  EXPECT_EQ(world->net.fault_report().rfind("bus-off: the bus, at t = ", 0), 0U) << world->net.fault_report();
   EXPECT_EQ(world->net.bus_state(), can::BusState::bus_off);
   onboard::NavigationFix fix;
   EXPECT_EQ(devices().navigation.read(fix), DeviceStatus::failure);

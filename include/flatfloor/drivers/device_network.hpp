@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "flatfloor/can/bus.hpp"
 #include "flatfloor/can/error_frame.hpp"
@@ -145,6 +146,9 @@ class DeviceNetwork {
   std::uint8_t fault_node() const { return fault_node_; }          // 0: the bus itself
   std::uint16_t fault_code() const { return fault_code_; }         // the emergency's error code
   std::chrono::nanoseconds fault_time() const { return fault_time_; }  // on the network's clock
+  // The latched fault for the operator: what, which node, when; empty if none. E.g.
+  // "heartbeat lost: the resolver node (0x12), at t = 1.300 s".
+  std::string fault_report() const;
   can::BusState bus_state() const { return bus_state_; }
   const NetworkCounters& counters() const { return counters_; }
   const NetworkConfig& config() const { return config_; }

@@ -1,5 +1,7 @@
 #include "flatfloor/drivers/device_network.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -25,6 +27,22 @@ const char* to_string(Fault f) {
     case Fault::send_failed: return "send failed";
   }
   return "?";
+}
+
+std::string DeviceNetwork::fault_report() const {
+  if (fault_ == Fault::none) return {};
+  const auto& n = config_.nodes;
+  // Every fault but the bus's names one of the five nodes.
+  const char* node = fault_node_ == 0              ? nullptr
+                     : fault_node_ == n.counters   ? "the down-counter node"
+                     : fault_node_ == n.dacs       ? "the DAC node"
+                     : fault_node_ == n.resolvers  ? "the resolver node"
+                     : fault_node_ == n.inertial   ? "the gyro/accelerometer node"
+                                                   : "the navigation node";
+  std::string report = node ? fmt::format("{}: {} (0x{:02x})", to_string(fault_), node, fault_node_)
+                            : fmt::format("{}: the bus", to_string(fault_));
+  if (fault_ == Fault::emergency) report += fmt::format(", error code 0x{:04x}", fault_code_);
+  return report + fmt::format(", at t = {:.3f} s", static_cast<double>(fault_time_.count()) * 1e-9);
 }
 
 DeviceNetwork::DeviceNetwork(can::Bus& bus, const NetworkConfig& config, Clock clock,

@@ -33,6 +33,7 @@ class CanDeviceSet final : public DeviceSet {
 
   Devices& devices() override { return network_.devices(); }
   std::uint64_t frames_sent() const override { return bus_->counters().sent; }
+  std::string fault_report() const override { return network_.fault_report(); }
 
   // A reading still missing at the budget's end is the executive's not ready (FLAG 1).
   void begin_cycle() override {

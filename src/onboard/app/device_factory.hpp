@@ -19,6 +19,8 @@ class DeviceSet : public CycleStart {
   virtual Devices& devices() = 0;
   // Frames the drivers have sent on their bus (lockstep reports the total).
   virtual std::uint64_t frames_sent() const = 0;
+  // What failed, for the operator when TOM-B stops on a hardware failure; empty if nothing did.
+  virtual std::string fault_report() const = 0;
 };
 
 // How long a major cycle waits for the nodes' answers after SYNC.

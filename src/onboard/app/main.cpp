@@ -166,6 +166,8 @@ int run(const Options& o) {
   const RunResult result = lockstep
                                ? run_in_lockstep(o, context, *serial, lockstep_clock, *devices)
                                : run_onboard(context);
+  if (const auto fault = devices->fault_report(); result == RunResult::hardware_failure && !fault.empty())
+    std::cerr << "flatfloor-onboard: the devices' fault: " << fault << '\n';
   return exit_status(result);
 }
 

@@ -126,6 +126,11 @@ TEST_F(Scenarios, DacDiesAbortsWithMinus99AndEveryThrusterOff) {
   EXPECT_GT(s["abort_telemetry_s"].get<double>(), 10.0) << "after the fault at 10 s";
   EXPECT_LE(s["thrusters_off_after_abort_s"].get<double>(), 0.1);
   EXPECT_LT(s["simulated_s"].get<double>(), 12.0) << "the run ends at the abort";
+  // TOM-B says what failed.
+  const auto said = tests::read_text(run.out / "onboard.stderr");
+  EXPECT_NE(said.find("flatfloor-onboard: the devices' fault: heartbeat lost: the DAC node (0x11), at t = 10."),
+            std::string::npos)
+      << said;
 }
 
 TEST_F(Scenarios, BitErrorsDoNotBreakTheHold) {
