@@ -196,7 +196,11 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
     EXPECT_TRUE(taken(firings[k], counters)) << "firing " << k + 1 << " at " << firings[k].t;
   const auto samples = match_samples(log::read_stream(onboard_log.string(), "onboard.inertial"),
                                      log::read_stream(plant_log, "plant.inertial"));
-  EXPECT_GT(samples.matched, 3000u);
+  // Six samples a cycle TOM-B flew (it took a command each), but for the cycles whose readings
+  // missed the executive's budget, a tenth of the cycle (FLAG 1, a gap): 1 in 100 at most on the
+  // host, up to 6 in 100 in the rig's emulated machine (docs/plant.md, "Real time").
+  const auto cycles = log::read_stream(onboard_log.string(), "onboard.command").size();
+  EXPECT_GE(samples.recorded, 4 * cycles) << cycles << " cycles";
   EXPECT_GE(samples.matched, samples.recorded * 999 / 1000) << "the recorded samples are the plant's";
   // Spread between two SYNCs, a sample's time is the plant's within a few milliseconds (median
   // 0.2 ms on the host, 2.8 in the rig's emulated machine), and within three samples' length
