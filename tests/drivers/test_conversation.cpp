@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "flatfloor/can/error_frame.hpp"
 #include "flatfloor/onboard/executive.hpp"
@@ -213,6 +215,43 @@ TEST_F(Conversation, AnErrorResetEmergencyIsCountedOnly) {
   EXPECT_EQ(world->net.fault(), Fault::none);
   EXPECT_EQ(world->net.fault_report(), "") << "nothing to report";
   EXPECT_EQ(counters().emergencies, 1U);
+}
+
+// The executive's start-up on a bus whose nodes' boot-up it did not hear: a network opened after
+// them, its waits moving the nodes' clock on 1 ms at a time.
+class StartUp : public Conversation {
+ protected:
+  DeviceNetwork late_network() {
+    can::Bus& bus = world->buses.open();
+    return DeviceNetwork(bus, world->config.network, [this] { return world->now; },
+                         [this, &bus](std::chrono::milliseconds t) {
+                           world->advance(std::min<std::chrono::nanoseconds>(t, 1ms));
+                           if (world->now >= revive_at) world->dacs.set_alive(true);
+                           world->pump();
+                           return bus.wait_readable(on_vcan ? 5ms : 0ms);
+                         });
+  }
+  std::chrono::nanoseconds revive_at = std::chrono::hours(1);
+};
+
+TEST_F(StartUp, TheNetworkWaitsForEveryNodesHeartbeatWithTheWatchdogHeldOff) {
+  world->dacs.set_alive(false);
+  revive_at = 500ms;  // five heartbeat periods: the watchdog would have latched at 250 ms
+  auto net = late_network();
+  EXPECT_EQ(net.wait_for_nodes(2000ms), std::vector<std::uint8_t>{});
+  EXPECT_GE(world->now, 500ms);
+  EXPECT_LE(world->now, 600ms + 2 * world->config.network.heartbeat_period) << "the next beat ends it";
+  net.poll();
+  EXPECT_EQ(net.fault(), Fault::none) << net.fault_report();
+}
+
+TEST_F(StartUp, ANodeThatNeverBeatsIsNamedAtTheTimeout) {
+  world->dacs.set_alive(false);
+  auto net = late_network();
+  EXPECT_EQ(net.wait_for_nodes(300ms), std::vector<std::uint8_t>{world->dacs.id()});
+  EXPECT_GE(world->now, 300ms);
+  EXPECT_EQ(net.fault(), Fault::none) << "the caller decides what a silent node means";
+  EXPECT_EQ(net.node_name(world->dacs.id()), "the DAC node (0x11)");
 }
 
 // What the operator reads when TOM-B stops on a hardware failure: every node by its name.

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "flatfloor/can/bus.hpp"
 #include "flatfloor/can/error_frame.hpp"
@@ -132,6 +133,11 @@ class DeviceNetwork {
   DeviceNetwork(const DeviceNetwork&) = delete;
   DeviceNetwork& operator=(const DeviceNetwork&) = delete;
 
+  // Start-up, before anything is sent (CANopen's boot-up): handles what the nodes send, the
+  // heartbeat watchdog held off, until every present node's heartbeat came or `timeout` passed
+  // (on the network's clock). Returns the IDs of the nodes still silent: a command sent to a node
+  // not yet up is lost, and its read-back would then disagree.
+  std::vector<std::uint8_t> wait_for_nodes(std::chrono::milliseconds timeout);
   // Opens a major cycle: forgets the last cycle's readings and sends SYNC.
   void sync();
   // Waits until every reading of this cycle came or the timeout passed; true if all came.
@@ -149,6 +155,8 @@ class DeviceNetwork {
   // The latched fault for the operator: what, which node, when; empty if none. E.g.
   // "heartbeat lost: the resolver node (0x12), at t = 1.300 s".
   std::string fault_report() const;
+  // A node by its job and ID, e.g. "the DAC node (0x11)"; "the bus" for 0.
+  std::string node_name(std::uint8_t id) const;
   can::BusState bus_state() const { return bus_state_; }
   const NetworkCounters& counters() const { return counters_; }
   const NetworkConfig& config() const { return config_; }
@@ -164,6 +172,7 @@ class DeviceNetwork {
   struct Node {
     std::uint8_t id = 0;
     bool present = false;
+    bool heard = false;  // a heartbeat came
     std::chrono::nanoseconds last_heartbeat{0};
   };
 

@@ -29,18 +29,20 @@ const char* to_string(Fault f) {
   return "?";
 }
 
+std::string DeviceNetwork::node_name(std::uint8_t id) const {
+  const auto& n = config_.nodes;
+  // Every ID but the bus's 0 is one of the five nodes' (the only ones a fault or a wait names).
+  const char* job = id == n.counters    ? "down-counter"
+                    : id == n.dacs      ? "DAC"
+                    : id == n.resolvers ? "resolver"
+                    : id == n.inertial  ? "gyro/accelerometer"
+                                        : "navigation";
+  return id == 0 ? "the bus" : fmt::format("the {} node (0x{:02x})", job, id);
+}
+
 std::string DeviceNetwork::fault_report() const {
   if (fault_ == Fault::none) return {};
-  const auto& n = config_.nodes;
-  // Every fault but the bus's names one of the five nodes.
-  const char* node = fault_node_ == 0              ? nullptr
-                     : fault_node_ == n.counters   ? "the down-counter node"
-                     : fault_node_ == n.dacs       ? "the DAC node"
-                     : fault_node_ == n.resolvers  ? "the resolver node"
-                     : fault_node_ == n.inertial   ? "the gyro/accelerometer node"
-                                                   : "the navigation node";
-  std::string report = node ? fmt::format("{}: {} (0x{:02x})", to_string(fault_), node, fault_node_)
-                            : fmt::format("{}: the bus", to_string(fault_));
+  std::string report = fmt::format("{}: {}", to_string(fault_), node_name(fault_node_));
   if (fault_ == Fault::emergency) report += fmt::format(", error code 0x{:04x}", fault_code_);
   return report + fmt::format(", at t = {:.3f} s", static_cast<double>(fault_time_.count()) * 1e-9);
 }
@@ -112,6 +114,19 @@ void DeviceNetwork::send_safe() {
   dac_echoed_ = false;
   if (bus_.send(encode_dac_set(config_.nodes.dacs, dac_written_)) != can::SendStatus::sent)
     ++counters_.send_failures;
+}
+
+std::vector<std::uint8_t> DeviceNetwork::wait_for_nodes(std::chrono::milliseconds timeout) {
+  const auto deadline = clock_() + timeout;
+  for (;;) {
+    while (auto f = bus_.receive()) handle(*f);
+    std::vector<std::uint8_t> silent;
+    for (const auto& node : nodes_)
+      if (node.present && !node.heard) silent.push_back(node.id);
+    const auto now = clock_();
+    if (silent.empty() || now >= deadline) return silent;
+    waiter_(std::chrono::ceil<std::chrono::milliseconds>(deadline - now));
+  }
 }
 
 void DeviceNetwork::sync() {
@@ -198,6 +213,7 @@ void DeviceNetwork::handle(const can::Frame& f) {
     NodeState state{};
     if (!count(decode_heartbeat(f, state))) return;
     ++counters_.heartbeats;
+    node->heard = true;
     node->last_heartbeat = clock_();
     if (state == NodeState::stopped) latch(Fault::node_stopped, id);
     return;

@@ -15,6 +15,7 @@ target_link_libraries(flatfloor_onboard_runner PRIVATE fmt::fmt-header-only)
 
 flatfloor_executable(flatfloor-onboard SOURCES main.cpp device_factory.cpp
   DEPS flatfloor_onboard_runner flatfloor_drivers CLI11::CLI11)
+target_link_libraries(flatfloor-onboard PRIVATE fmt::fmt-header-only)
 # The host build can run the devices on the simulation's userspace bus (udp:GROUP:PORT); the
 # vehicle's build (FLATFLOOR_ONBOARD_ONLY) has no such library, so SocketCAN is all it knows.
 if(TARGET flatfloor_can_udp)

@@ -1,5 +1,7 @@
 #include "device_factory.hpp"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <stdexcept>
 
@@ -34,6 +36,14 @@ class CanDeviceSet final : public DeviceSet {
   Devices& devices() override { return network_.devices(); }
   std::uint64_t frames_sent() const override { return bus_->counters().sent; }
   std::string fault_report() const override { return network_.fault_report(); }
+  std::string wait_for_nodes(std::chrono::milliseconds timeout) override {
+    std::string silent;
+    for (const auto id : network_.wait_for_nodes(timeout))
+      silent += (silent.empty() ? "" : ", ") + network_.node_name(id);
+    if (silent.empty()) return {};
+    return fmt::format("no heartbeat from {} within {:g} s of start-up", silent,
+                       std::chrono::duration<double>(timeout).count());
+  }
 
   // A reading still missing at the budget's end is the executive's not ready (FLAG 1).
   void begin_cycle() override {

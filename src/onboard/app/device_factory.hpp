@@ -2,6 +2,7 @@
 // The device set flatfloor-onboard drives, chosen on the command line (--devices). There are no
 // fakes on this path: the in-process fakes belong to the tests.
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -21,6 +22,9 @@ class DeviceSet : public CycleStart {
   virtual std::uint64_t frames_sent() const = 0;
   // What failed, for the operator when TOM-B stops on a hardware failure; empty if nothing did.
   virtual std::string fault_report() const = 0;
+  // Start-up in real time: waits until every node's heartbeat came (a command to a node not yet
+  // up is lost); "" once they all did, else which stayed silent for `timeout`.
+  virtual std::string wait_for_nodes(std::chrono::milliseconds timeout) = 0;
 };
 
 // How long a major cycle waits for the nodes' answers after SYNC.

@@ -44,6 +44,7 @@ struct Options {
   std::string devices = "can";
   std::string devices_interface = "can0";
   std::optional<double> period;
+  double devices_timeout = 10.0;  // s
   RealtimeOptions realtime;
   std::string log;             // the device log (docs/onboard.md, "The device log")
   std::string lockstep;        // NAME:IN_FD:OUT_FD
@@ -134,6 +135,17 @@ int run(const Options& o) {
     std::cerr << "flatfloor-onboard: " << *refused << '\n';
     return 2;
   }
+  // The nodes' boot-up (docs/onboard.md, "Devices"). In lockstep they beat only on the plant's
+  // ticks, which wait for this program: there the launcher starts the plant first.
+  if (!lockstep) {
+    const auto timeout = std::chrono::duration_cast<std::chrono::milliseconds>(
+        std::chrono::duration<double>(o.devices_timeout));
+    if (const auto silent = devices->wait_for_nodes(timeout); !silent.empty()) {
+      Executive::go_home(devices->devices());
+      std::cerr << "flatfloor-onboard: hardware failure: " << silent << '\n';
+      return exit_status(RunResult::hardware_failure);
+    }
+  }
 
   std::unique_ptr<flatfloor::can::SocketCanBus> bus;
   std::unique_ptr<SerialTransport> serial;
@@ -194,6 +206,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"can"}));
   app.add_option("--devices-interface", o.devices_interface, "CAN interface of the devices (the "
                                                             "host build: also udp:GROUP:PORT)");
+  app.add_option("--devices-timeout", o.devices_timeout, "s to wait at start for every device "
+                                                         "node's heartbeat (default 10)")
+      ->check(CLI::Range(0.001, 3600.0));
   app.add_option("--period", o.period, "major cycle, s, whole ms (overrides the vehicle's MAJOR "
                                        "and the link's major_cycle)");
   app.add_option("--priority", o.realtime.fifo_priority, "run under SCHED_FIFO at this priority "

@@ -16,7 +16,6 @@
 #include <fstream>
 #include <functional>
 #include <map>
-#include <thread>
 
 #include "flatfloor/log/log.hpp"
 #include "flatfloor/sim/launcher.hpp"
@@ -152,21 +151,17 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
   // The board's can0: kernel SocketCAN inside the vcan rig (label vcan), else a private UDP bus.
   const std::string bus = FLATFLOOR_ACE_VCAN ? "vcan0" : choose_bus("udp");
   const auto onboard_log = board / "onboard.fflog";
+  // The executive boots before its nodes, as a board may: it waits for their heartbeats before
+  // it sends them anything (its GOHOME would be lost, and the read-back then a failure).
   ProcessGroup tom_b(board);
-  tom_b.start({"plant", bin / "flatfloor-plant",
-               {"--config", plant.string(), "--bus", bus, "--duration", "600", "--log",
-                (board / "plant.fflog").string()},
-               {}});
-  // The board's nodes are up before its executive starts (whose GOHOME they must hear): the
-  // plant opens its log once its nodes are on the bus.
-  const auto plant_up = std::chrono::steady_clock::now() + 10s;
-  while (!fs::exists(board / "plant.fflog") && std::chrono::steady_clock::now() < plant_up)
-    std::this_thread::sleep_for(10ms);
-  ASSERT_TRUE(fs::exists(board / "plant.fflog")) << std::ifstream(tom_b.stderr_path("plant")).rdbuf();
   tom_b.start({"onboard", bin / "flatfloor-onboard",
                {"--config", vehicle.string(), "--device", "fd:" + std::to_string(master_),
                 "--devices-interface", bus, "--log", onboard_log.string()},
                {master_}});
+  tom_b.start({"plant", bin / "flatfloor-plant",
+               {"--config", plant.string(), "--bus", bus, "--duration", "600", "--log",
+                (board / "plant.fflog").string()},
+               {}});
 
   const auto out = dir_ / "ground";
   const int ace = testing::run_program(
@@ -238,6 +233,22 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
     EXPECT_NEAR(p["value"].get<double>(), it->second.first, it->second.second) << it->first;
   }
   EXPECT_EQ(checked, static_cast<int>(truth.size()));
+}
+
+// A board whose nodes never come up: TOM-B says which, drives nothing, and stops as on a hardware
+// failure (exit 4), before it opens its link.
+TEST_F(AceOnTheVehicle, TomBNamesTheNodesThatNeverSentAHeartbeat) {
+  open_line();
+  const std::string bus = FLATFLOOR_ACE_VCAN ? "vcan0" : choose_bus("udp");
+  const int status = testing::run_program(
+      {(bin / "flatfloor-onboard").string(), "--config", (source / "config/vehicle.toml").string(),
+       "--device", slave_name_, "--devices-interface", bus, "--devices-timeout", "0.3"},
+      dir_ / "onboard.txt");
+  EXPECT_EQ(status, 4);
+  EXPECT_EQ(tests::read_text(dir_ / "onboard.txt"),
+            "flatfloor-onboard: hardware failure: no heartbeat from the down-counter node (0x10), "
+            "the DAC node (0x11), the resolver node (0x12), the gyro/accelerometer node (0x13), "
+            "the navigation node (0x14) within 0.3 s of start-up\n");
 }
 
 }  // namespace
