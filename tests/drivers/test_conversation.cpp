@@ -19,6 +19,8 @@
 #if FLATFLOOR_DRIVERS_VCAN
 #define Conversation VcanConversation
 #define ExecutiveOnCan VcanExecutiveOnCan
+#define StartUp VcanStartUp
+#define FaultReport VcanFaultReport
 #endif
 
 namespace flatfloor::drivers::testing {
@@ -235,14 +237,27 @@ class StartUp : public Conversation {
 };
 
 TEST_F(StartUp, TheNetworkWaitsForEveryNodesHeartbeatWithTheWatchdogHeldOff) {
+  // The executive before a restart left a firing (1 s of the counters' 1 ms ticks) and a DAC
+  // output on; then the DAC node goes quiet for a while.
+  onboard::JetBuffer jets{};
+  jets[0] = 1000;
+  ASSERT_EQ(devices().counters.load(jets), DeviceStatus::ok);
+  ASSERT_EQ(devices().dacs.set({300, 0, 0}), DeviceStatus::ok);
+  ASSERT_TRUE(world->until([&] {
+    return world->dacs.output() == onboard::DacCounts{300, 0, 0} && world->counters.remaining()[0] > 0;
+  }));
   world->dacs.set_alive(false);
-  revive_at = 500ms;  // five heartbeat periods: the watchdog would have latched at 250 ms
+  revive_at = world->now + 500ms;  // five heartbeat periods: the watchdog would latch at 250 ms
+  const auto start = world->now;
   auto net = late_network();
   EXPECT_EQ(net.wait_for_nodes(2000ms), std::vector<std::uint8_t>{});
-  EXPECT_GE(world->now, 500ms);
-  EXPECT_LE(world->now, 600ms + 2 * world->config.network.heartbeat_period) << "the next beat ends it";
+  EXPECT_GE(world->now - start, 500ms);
+  EXPECT_LE(world->now - start, 600ms + 2 * world->config.network.heartbeat_period) << "the next beat ends it";
   net.poll();
   EXPECT_EQ(net.fault(), Fault::none) << net.fault_report();
+  // Each actuator node was made safe as it came: the counters long before their firing's end.
+  EXPECT_EQ(world->counters.remaining(), onboard::JetBuffer{});
+  ASSERT_TRUE(world->until([&] { return world->dacs.output() == onboard::DacCounts{}; }));
 }
 
 TEST_F(StartUp, ANodeThatNeverBeatsIsNamedAtTheTimeout) {

@@ -31,13 +31,13 @@ const char* to_string(Fault f) {
 
 std::string DeviceNetwork::node_name(std::uint8_t id) const {
   const auto& n = config_.nodes;
-  // Every ID but the bus's 0 is one of the five nodes' (the only ones a fault or a wait names).
-  const char* job = id == n.counters    ? "down-counter"
-                    : id == n.dacs      ? "DAC"
-                    : id == n.resolvers ? "resolver"
-                    : id == n.inertial  ? "gyro/accelerometer"
-                                        : "navigation";
-  return id == 0 ? "the bus" : fmt::format("the {} node (0x{:02x})", job, id);
+  const char* job = id == n.counters     ? "the down-counter node"
+                    : id == n.dacs       ? "the DAC node"
+                    : id == n.resolvers  ? "the resolver node"
+                    : id == n.inertial   ? "the gyro/accelerometer node"
+                    : id == n.navigation ? "the navigation node"
+                                         : "node";
+  return id == 0 ? "the bus" : fmt::format("{} (0x{:02x})", job, id);
 }
 
 std::string DeviceNetwork::fault_report() const {
@@ -119,7 +119,13 @@ void DeviceNetwork::send_safe() {
 std::vector<std::uint8_t> DeviceNetwork::wait_for_nodes(std::chrono::milliseconds timeout) {
   const auto deadline = clock_() + timeout;
   for (;;) {
+    const bool counters_up = nodes_[counters_node].heard;
+    const bool dacs_up = !nodes_[dacs_node].present || nodes_[dacs_node].heard;
     while (auto f = bus_.receive()) handle(*f);
+    // An actuator node is made safe as soon as it is up (it hears that), not at the wait's end:
+    // after a restart of the executive its outputs may be the old process's.
+    if (!counters_up && nodes_[counters_node].heard) devices_.counters.all_off();
+    if (!dacs_up && nodes_[dacs_node].heard) devices_.dacs.set({});
     std::vector<std::uint8_t> silent;
     for (const auto& node : nodes_)
       if (node.present && !node.heard) silent.push_back(node.id);
@@ -189,7 +195,8 @@ bool DeviceNetwork::count(FrameError e) {
 }
 
 bool DeviceNetwork::current(std::uint8_t sync) {
-  if (sync == sync_) return true;
+  // Before the first SYNC (sync_ 0, the start-up wait) no answer is this cycle's.
+  if (sync_ != 0 && sync == sync_) return true;
   ++counters_.stale;
   return false;
 }

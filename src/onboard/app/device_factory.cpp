@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
+#include <vector>
 
 #include "flatfloor/can/socketcan.hpp"
 #include "flatfloor/drivers/device_network.hpp"
@@ -36,13 +38,25 @@ class CanDeviceSet final : public DeviceSet {
   Devices& devices() override { return network_.devices(); }
   std::uint64_t frames_sent() const override { return bus_->counters().sent; }
   std::string fault_report() const override { return network_.fault_report(); }
-  std::string wait_for_nodes(std::chrono::milliseconds timeout) override {
-    std::string silent;
-    for (const auto id : network_.wait_for_nodes(timeout))
-      silent += (silent.empty() ? "" : ", ") + network_.node_name(id);
-    if (silent.empty()) return {};
-    return fmt::format("no heartbeat from {} within {:g} s of start-up", silent,
-                       std::chrono::duration<double>(timeout).count());
+  std::string wait_for_nodes(std::chrono::milliseconds timeout, const std::atomic<bool>& stop,
+                             std::ostream& log) override {
+    // In slices, so that a stop is seen within one; a node's periodic heartbeat fits in one.
+    constexpr std::chrono::milliseconds slice{100};
+    const auto give_up = std::chrono::steady_clock::now() + timeout;
+    const auto names = [this](const std::vector<std::uint8_t>& ids) {
+      std::string s;
+      for (const auto id : ids) s += (s.empty() ? "" : ", ") + network_.node_name(id);
+      return s;
+    };
+    for (bool said = false;; said = true) {
+      const auto left = std::chrono::ceil<std::chrono::milliseconds>(give_up - std::chrono::steady_clock::now());
+      const auto silent = network_.wait_for_nodes(std::clamp(left, std::chrono::milliseconds(0), slice));
+      if (silent.empty() || stop) return {};
+      if (left <= slice)
+        return fmt::format("no heartbeat from {} within {:g} s of start-up", names(silent),
+                           std::chrono::duration<double>(timeout).count());
+      if (!said) log << "flatfloor-onboard: waiting for " << names(silent) << " (their heartbeats)" << std::endl;
+    }
   }
 
   // A reading still missing at the budget's end is the executive's not ready (FLAG 1).

@@ -2,9 +2,11 @@
 // The device set flatfloor-onboard drives, chosen on the command line (--devices). There are no
 // fakes on this path: the in-process fakes belong to the tests.
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <ostream>
 #include <string>
 
 #include "flatfloor/onboard/devices.hpp"
@@ -23,8 +25,11 @@ class DeviceSet : public CycleStart {
   // What failed, for the operator when TOM-B stops on a hardware failure; empty if nothing did.
   virtual std::string fault_report() const = 0;
   // Start-up in real time: waits until every node's heartbeat came (a command to a node not yet
-  // up is lost); "" once they all did, else which stayed silent for `timeout`.
-  virtual std::string wait_for_nodes(std::chrono::milliseconds timeout) = 0;
+  // up is lost), each actuator node made safe as it comes, at most `timeout` and only while
+  // `stop` is false; says once on `log` what it waits for. "" once they all came, else which
+  // stayed silent.
+  virtual std::string wait_for_nodes(std::chrono::milliseconds timeout, const std::atomic<bool>& stop,
+                                     std::ostream& log) = 0;
 };
 
 // How long a major cycle waits for the nodes' answers after SYNC.

@@ -135,15 +135,22 @@ int run(const Options& o) {
     std::cerr << "flatfloor-onboard: " << *refused << '\n';
     return 2;
   }
+  std::signal(SIGTERM, on_terminate);
+  std::signal(SIGINT, on_terminate);
   // The nodes' boot-up (docs/onboard.md, "Devices"). In lockstep they beat only on the plant's
   // ticks, which wait for this program: there the launcher starts the plant first.
   if (!lockstep) {
     const auto timeout = std::chrono::duration_cast<std::chrono::milliseconds>(
         std::chrono::duration<double>(o.devices_timeout));
-    if (const auto silent = devices->wait_for_nodes(timeout); !silent.empty()) {
+    const auto silent = devices->wait_for_nodes(timeout, terminate_requested, std::cerr);
+    if (terminate_requested || !silent.empty()) {
       Executive::go_home(devices->devices());
-      std::cerr << "flatfloor-onboard: hardware failure: " << silent << '\n';
-      return exit_status(RunResult::hardware_failure);
+      const auto result = silent.empty() ? RunResult::terminated : RunResult::hardware_failure;
+      std::cerr << "flatfloor-onboard: "
+                << (silent.empty() ? std::string(to_string(result)) + " while waiting for the devices"
+                                   : "hardware failure: " + silent)
+                << "; every thruster off, DACs at zero\n";
+      return exit_status(result);
     }
   }
 
@@ -160,8 +167,6 @@ int run(const Options& o) {
     transport = can_link.get();
   }
 
-  std::signal(SIGTERM, on_terminate);
-  std::signal(SIGINT, on_terminate);
   std::unique_ptr<flatfloor::log::Writer> log_writer;
   std::unique_ptr<DeviceLog> device_log;
   if (!o.log.empty()) {
@@ -207,7 +212,8 @@ int main(int argc, char** argv) {
   app.add_option("--devices-interface", o.devices_interface, "CAN interface of the devices (the "
                                                             "host build: also udp:GROUP:PORT)");
   app.add_option("--devices-timeout", o.devices_timeout, "s to wait at start for every device "
-                                                         "node's heartbeat (default 10)")
+                                                         "node's heartbeat (default 10; real time "
+                                                         "only: in lockstep the plant starts first)")
       ->check(CLI::Range(0.001, 3600.0));
   app.add_option("--period", o.period, "major cycle, s, whole ms (overrides the vehicle's MAJOR "
                                        "and the link's major_cycle)");

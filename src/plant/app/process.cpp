@@ -124,12 +124,12 @@ void run_realtime(PlantRun& run, Clock::time_point start, std::optional<std::int
   run.set_synchronous();
   const auto now = [&] { return (Clock::now() - start).count(); };
   while (!finished(run, duration_ns) && !stop_requested) {
-    const auto due = std::min(start + std::chrono::nanoseconds(run.span_close_ns()),
-                              Clock::now() + realtime_slice);
     const auto cycles = run.cycles();
     run.advance_to(now());
     run.serve(now());
     if (run.cycles() != cycles) run.flush();
+    const auto due = std::min(start + std::chrono::nanoseconds(run.span_close_ns()),
+                              Clock::now() + realtime_slice);
     if (Clock::now() < due) run.wait(-1, until(due));
   }
   run.flush();

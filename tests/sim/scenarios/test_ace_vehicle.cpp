@@ -16,6 +16,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <thread>
 
 #include "flatfloor/log/log.hpp"
 #include "flatfloor/sim/launcher.hpp"
@@ -195,7 +196,7 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
   // missed the executive's budget, a tenth of the cycle (FLAG 1, a gap): 1 in 100 at most on the
   // host, up to 6 in 100 in the rig's emulated machine (docs/plant.md, "Real time").
   const auto cycles = log::read_stream(onboard_log.string(), "onboard.command").size();
-  EXPECT_GE(samples.recorded, 4 * cycles) << cycles << " cycles";
+  EXPECT_GE(samples.recorded, 5 * cycles) << cycles << " cycles";
   EXPECT_GE(samples.matched, samples.recorded * 999 / 1000) << "the recorded samples are the plant's";
   // Spread between two SYNCs, a sample's time is the plant's within a few milliseconds (median
   // 0.2 ms on the host, 2.8 in the rig's emulated machine), and within three samples' length
@@ -235,8 +236,8 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
   EXPECT_EQ(checked, static_cast<int>(truth.size()));
 }
 
-// A board whose nodes never come up: TOM-B says which, drives nothing, and stops as on a hardware
-// failure (exit 4), before it opens its link.
+// A board whose nodes never come up: TOM-B says what it waits for, then which never beat, drives
+// nothing, and stops as on a hardware failure (exit 4), before it opens its link.
 TEST_F(AceOnTheVehicle, TomBNamesTheNodesThatNeverSentAHeartbeat) {
   open_line();
   const std::string bus = FLATFLOOR_ACE_VCAN ? "vcan0" : choose_bus("udp");
@@ -245,10 +246,37 @@ TEST_F(AceOnTheVehicle, TomBNamesTheNodesThatNeverSentAHeartbeat) {
        "--device", slave_name_, "--devices-interface", bus, "--devices-timeout", "0.3"},
       dir_ / "onboard.txt");
   EXPECT_EQ(status, 4);
+  const std::string nodes =
+      "the down-counter node (0x10), the DAC node (0x11), the resolver node (0x12), the "
+      "gyro/accelerometer node (0x13), the navigation node (0x14)";
   EXPECT_EQ(tests::read_text(dir_ / "onboard.txt"),
-            "flatfloor-onboard: hardware failure: no heartbeat from the down-counter node (0x10), "
-            "the DAC node (0x11), the resolver node (0x12), the gyro/accelerometer node (0x13), "
-            "the navigation node (0x14) within 0.3 s of start-up\n");
+            "flatfloor-onboard: waiting for " + nodes + " (their heartbeats)\n" +
+                "flatfloor-onboard: hardware failure: no heartbeat from " + nodes +
+                " within 0.3 s of start-up; every thruster off, DACs at zero\n");
+}
+
+// A stop while TOM-B waits for its nodes (systemctl stop on a board whose CAN is down) ends it
+// at once, as a stop does: exit 0.
+TEST_F(AceOnTheVehicle, TomBStopsWhileWaitingForItsNodes) {
+  open_line();
+  const std::string bus = FLATFLOOR_ACE_VCAN ? "vcan0" : choose_bus("udp");
+  ProcessGroup tom_b(dir_);
+  tom_b.start({"onboard", bin / "flatfloor-onboard",
+               {"--config", (source / "config/vehicle.toml").string(), "--device", slave_name_,
+                "--devices-interface", bus},
+               {}});
+  const auto said = [&] { return tests::read_text(tom_b.stderr_path("onboard")); };
+  const auto give_up = std::chrono::steady_clock::now() + 10s;
+  while (said().find("waiting for") == std::string::npos && std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(5ms);
+  ASSERT_NE(said().find("waiting for"), std::string::npos) << said();
+  const auto exits = tom_b.stop_all(5s);
+  ASSERT_EQ(exits.size(), 1u);
+  EXPECT_EQ(exits[0].status, 0) << said();
+  EXPECT_NE(said().find("flatfloor-onboard: terminated (SIGTERM, SIGINT, or the simulation's end) "
+                        "while waiting for the devices; every thruster off, DACs at zero\n"),
+            std::string::npos)
+      << said();
 }
 
 }  // namespace
