@@ -48,9 +48,7 @@ bool NodeSet::serve(const std::function<void(const can::Frame&)>& seen) {
       seen(*f);
       now = true;
     }
-    for (Node* n : std::initializer_list<Node*>{&counters_, &dacs_, &resolvers_, &inertial_,
-                                                &navigation_})
-      now = n->poll() || now;
+    for (Node* n : nodes()) now = n->poll() || now;
     if (!now) return any;
     any = true;
   }
@@ -68,15 +66,11 @@ void NodeSet::wait(int fd, std::chrono::milliseconds timeout) {
 }
 
 void NodeSet::advance(std::chrono::nanoseconds dt) {
-  for (Node* n : std::initializer_list<Node*>{&counters_, &dacs_, &resolvers_, &inertial_,
-                                              &navigation_})
-    n->advance(dt);
+  for (Node* n : nodes()) n->advance(dt);
 }
 
 void NodeSet::before_sync(const std::function<void()>& hook) {
-  for (Node* n : std::initializer_list<Node*>{&counters_, &dacs_, &resolvers_, &inertial_,
-                                              &navigation_})
-    n->set_before_sync(hook);
+  for (Node* n : nodes()) n->set_before_sync(hook);
 }
 
 }  // namespace flatfloor::plant

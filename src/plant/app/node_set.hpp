@@ -3,6 +3,7 @@
 // frame on its bus), and a monitor endpoint that receives every frame on the bus, for the log and
 // for counting the host's frames.
 
+#include <array>
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -39,6 +40,8 @@ class NodeSet {
   NavigationNode& navigation() { return navigation_; }
 
  private:
+  std::array<Node*, 5> nodes() { return {&counters_, &dacs_, &resolvers_, &inertial_, &navigation_}; }
+
   std::unique_ptr<can::Bus> monitor_;
   int monitor_fd_ = -1;  // -1: not a bus with a descriptor; wait() asks the bus instead
   std::unique_ptr<can::Bus> counters_bus_, dacs_bus_, resolvers_bus_, inertial_bus_, navigation_bus_;

@@ -198,8 +198,8 @@ bool PlantRun::step_span() {
 }
 
 std::int64_t PlantRun::span_close_ns() const {
-  std::int64_t ticks = 0;
-  for (std::int64_t k = 0; k <= span_; ++k) ticks += span_ticks(ticks_per_cycle_, samples_, k);
+  // Spans 0..span_ end where span_ + 1 of n near-equal spans do (span_ticks telescopes).
+  std::int64_t ticks = (span_ + 1) * ticks_per_cycle_ / samples_;
   // Once SYNCs come, the last span waits for the next one, as long again at most (a late
   // wake-up of the executive; a sample stays near its length); without them (no executive yet,
   // one stalled, a SYNC lost) the cycles run on by themselves.
