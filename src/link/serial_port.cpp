@@ -30,28 +30,36 @@ unsigned baud_constant(int baud) {
   return 0;
 }
 
+std::optional<int> inherited_descriptor(std::string_view device) {
+  static constexpr std::string_view fd_prefix = "fd:";
+  if (!device.starts_with(fd_prefix)) return std::nullopt;
+  const std::string_view digits = device.substr(fd_prefix.size());
+  int n = -1;
+  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), n);
+  if (digits.empty() || error != std::errc{} || end != digits.data() + digits.size() || n < 0)
+    return std::nullopt;
+  return n;
+}
+
 SerialPort::SerialPort(SerialConfig config) : config_(std::move(config)) {
   if (config_.device.empty()) {
     throw std::invalid_argument("serial.device: expected a device path or fd:N");
   }
-  static constexpr std::string_view fd_prefix = "fd:";
-  if (config_.device.compare(0, fd_prefix.size(), fd_prefix) == 0) {
-    const std::string_view digits = std::string_view(config_.device).substr(fd_prefix.size());
-    int n = -1;
-    const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), n);
-    if (digits.empty() || error != std::errc{} || end != digits.data() + digits.size() || n < 0) {
+  if (config_.device.starts_with("fd:")) {
+    const auto n = inherited_descriptor(config_.device);
+    if (!n) {
       throw std::invalid_argument(fmt::format(
           "serial.device = \"{}\": expected fd:N with N a non-negative integer (a descriptor "
           "passed by the parent process)",
           config_.device));
     }
-    if (fcntl(n, F_GETFD) < 0) {
+    if (fcntl(*n, F_GETFD) < 0) {
       throw std::invalid_argument(fmt::format(
           "serial.device = \"{}\": descriptor {} is not open in this process (expected one "
           "passed by the parent process)",
-          config_.device, n));
+          config_.device, *n));
     }
-    inherited_ = n;
+    inherited_ = *n;
   }
   if (baud_constant(config_.baud) == 0) {
     throw std::invalid_argument(fmt::format(

@@ -183,6 +183,14 @@ TEST(SerialPort, AnInheritedDescriptorThatIsNotATerminalIsAClearError) {
   close(ends[1]);
 }
 
+TEST(SerialPort, InheritedDescriptorIsTheNOfFdN) {
+  EXPECT_EQ(inherited_descriptor("fd:0"), 0);
+  EXPECT_EQ(inherited_descriptor("fd:17"), 17);
+  for (const char* other : {"/dev/ttyS1", "", "fd:", "fd:-1", "fd:x", "fd:3x", "fd: 3", "fd:+3",
+                            "fd:99999999999999", "FD:3"})
+    EXPECT_EQ(inherited_descriptor(other), std::nullopt) << other;
+}
+
 TEST(SerialPort, FdDevicesAreChecked) {
   for (const std::string device : {"fd:", "fd:-1", "fd:x", "fd:3x", "fd: 3", "fd:+3",
                                    "fd:99999999999999"}) {

@@ -11,8 +11,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 
 namespace flatfloor::link {
 
@@ -28,6 +30,9 @@ struct SerialConfig {
 
 // The termios speed constant for a baud rate; 0 when the rate has none.
 unsigned baud_constant(int baud);
+
+// N of a device "fd:N" (N a non-negative integer); nullopt for anything else.
+std::optional<int> inherited_descriptor(std::string_view device);
 
 class SerialPort {
  public:

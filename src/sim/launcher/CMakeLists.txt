@@ -8,7 +8,7 @@ flatfloor_library(flatfloor_launcher
     process_group.cpp
     scenario.cpp
     summary.cpp
-  DEPS flatfloor_config flatfloor_log)
+  DEPS flatfloor_config flatfloor_link flatfloor_log)
 target_link_libraries(flatfloor_launcher PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 
 # `flatfloor ace`: an ACE plan (calib/) as a command sequence, and the ACE log from the run.

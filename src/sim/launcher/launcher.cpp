@@ -11,12 +11,12 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
 
+#include "flatfloor/link/serial_port.hpp"
 #include "flatfloor/log/log.hpp"
 
 namespace flatfloor::sim {
@@ -378,11 +378,7 @@ LinkRunReport run_on_link(const LinkRun& run, std::ostream& progress) {
   if (!run.link_config.empty())
     mainframe.args.insert(mainframe.args.end(), {"--link-config", run.link_config.string()});
   // An inherited descriptor stays open across the exec; anything else the mainframe checks.
-  int fd = -1;
-  const std::string_view digits = std::string_view(run.device).substr(std::min<std::size_t>(3, run.device.size()));
-  if (run.device.starts_with("fd:") &&
-      std::from_chars(digits.data(), digits.data() + digits.size(), fd).ptr == digits.data() + digits.size())
-    mainframe.keep_fds.push_back(fd);
+  if (const auto fd = link::inherited_descriptor(run.device)) mainframe.keep_fds.push_back(*fd);
   {
     std::ofstream lines(run.run_dir / "launch.txt");
     lines << fmt::format("{} {}\n", mainframe.program.string(), fmt::join(mainframe.args, " "));
