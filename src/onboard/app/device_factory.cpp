@@ -30,7 +30,7 @@ class CanDeviceSet final : public DeviceSet {
   CanDeviceSet(const std::string& interface, const VehicleConfig& vehicle, CycleClock& clock,
                const CollectBudget& budget)
       : bus_(open_device_bus(interface)),
-        network_(*bus_, network_config(vehicle), [&clock] { return clock.now(); }),
+        network_(*bus_, network_config(vehicle, budget), [&clock] { return clock.now(); }),
         budget_(budget),
         collect_budget_(std::chrono::duration_cast<std::chrono::milliseconds>(
             std::chrono::duration<double>(vehicle.major_cycle / 10.0))) {}
@@ -79,13 +79,15 @@ class CanDeviceSet final : public DeviceSet {
   }
 
  private:
-  static drivers::NetworkConfig network_config(const VehicleConfig& vehicle) {
+  static drivers::NetworkConfig network_config(const VehicleConfig& vehicle,
+                                              const CollectBudget& budget) {
     drivers::NetworkConfig c;
     c.motors = vehicle.dof > 3;
     c.inertial = vehicle.inertial_node;
     // The watchdog runs only at collect, once a major cycle: a heartbeat a cycle makes
-    // heartbeat_tolerance 2.5 mean "lost at the third collect without one". The nodes must be
-    // configured with the same period (flatfloor-can-devices node --heartbeat-ms: 100 by default,
+    // heartbeat_tolerance 2.5 (the default) mean "lost at the third collect without one".
+    c.heartbeat_tolerance = budget.heartbeat_periods;
+    // The nodes must be configured with the same period (flatfloor-can-devices node --heartbeat-ms: 100 by default,
     // as the default major cycle).
     c.heartbeat_period = std::chrono::duration_cast<std::chrono::nanoseconds>(
         std::chrono::duration<double>(vehicle.major_cycle));

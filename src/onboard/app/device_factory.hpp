@@ -32,7 +32,8 @@ class DeviceSet : public CycleStart {
                                      std::ostream& log) = 0;
 };
 
-// How long a major cycle waits for the nodes' answers after SYNC.
+// How long the drivers wait for the nodes: a major cycle for their answers after SYNC, the
+// watchdog for their heartbeats.
 struct CollectBudget {
   // On the cycle's clock: a tenth of the major cycle on the vehicle, which leaves the rest of it
   // to the down counters (they count from the load).
@@ -40,6 +41,8 @@ struct CollectBudget {
   // Lockstep: the cycle's clock stands still while the plant answers, so the wait is bounded on
   // the wall clock instead, generously: a live node always answers, a dead one never does.
   std::chrono::milliseconds wall{1000};
+  // A node is lost after this many major cycles without a heartbeat (CANopen's consumer time).
+  double heartbeat_periods = 2.5;
 };
 
 // "can": the CAN drivers (src/drivers, docs/can.md) on `interface` (a SocketCAN interface; in the

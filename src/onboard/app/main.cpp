@@ -45,6 +45,7 @@ struct Options {
   std::string devices_interface = "can0";
   std::optional<double> period;
   double devices_timeout = 10.0;  // s
+  std::optional<double> heartbeat_timeout;  // s
   RealtimeOptions realtime;
   std::string log;             // the device log (docs/onboard.md, "The device log")
   std::string lockstep;        // NAME:IN_FD:OUT_FD
@@ -129,8 +130,16 @@ int run(const Options& o) {
   MonotonicClock monotonic;
   LockstepClock lockstep_clock;
   CycleClock& clock = lockstep ? static_cast<CycleClock&>(lockstep_clock) : monotonic;
-  const auto devices =
-      make_devices(o.devices, o.devices_interface, vehicle, clock, CollectBudget{lockstep});
+  CollectBudget budget{lockstep};
+  if (o.heartbeat_timeout) {
+    if (!(*o.heartbeat_timeout >= vehicle.major_cycle && *o.heartbeat_timeout <= 60.0)) {
+      std::cerr << "flatfloor-onboard: --heartbeat-timeout " << *o.heartbeat_timeout
+                << ": expected s from one major cycle (" << vehicle.major_cycle << ") to 60\n";
+      return 2;
+    }
+    budget.heartbeat_periods = *o.heartbeat_timeout / vehicle.major_cycle;
+  }
+  const auto devices = make_devices(o.devices, o.devices_interface, vehicle, clock, budget);
   if (auto refused = apply_realtime(o.realtime)) {
     std::cerr << "flatfloor-onboard: " << *refused << '\n';
     return 2;
@@ -215,6 +224,9 @@ int main(int argc, char** argv) {
                                                          "node's heartbeat (default 10; real time "
                                                          "only: in lockstep the plant starts first)")
       ->check(CLI::Range(0.001, 3600.0));
+  app.add_option("--heartbeat-timeout", o.heartbeat_timeout, "s without a device node's heartbeat "
+                                                             "before it is lost (default 2.5 major "
+                                                             "cycles)");
   app.add_option("--period", o.period, "major cycle, s, whole ms (overrides the vehicle's MAJOR "
                                        "and the link's major_cycle)");
   app.add_option("--priority", o.realtime.fifo_priority, "run under SCHED_FIFO at this priority "

@@ -155,10 +155,14 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
   // The executive boots before its nodes, as a board may: it waits for their heartbeats before
   // it sends them anything (its GOHOME would be lost, and the read-back then a failure).
   ProcessGroup tom_b(board);
-  tom_b.start({"onboard", bin / "flatfloor-onboard",
-               {"--config", vehicle.string(), "--device", "fd:" + std::to_string(master_),
-                "--devices-interface", bus, "--log", onboard_log.string()},
-               {master_}});
+  std::vector<std::string> onboard_args = {"--config", vehicle.string(), "--device",
+                                           "fd:" + std::to_string(master_), "--devices-interface",
+                                           bus, "--log", onboard_log.string()};
+  // The rig's emulated machine stalls a process now and then for longer than the watchdog's
+  // 0.25 s (the nodes' heartbeats then stop: 0.5 s once, in 13 flights there); a board's
+  // consumer time is set for its bus, this one for the emulator.
+  if (FLATFLOOR_ACE_VCAN) onboard_args.insert(onboard_args.end(), {"--heartbeat-timeout", "1"});
+  tom_b.start({"onboard", bin / "flatfloor-onboard", onboard_args, {master_}});
   tom_b.start({"plant", bin / "flatfloor-plant",
                {"--config", plant.string(), "--bus", bus, "--duration", "600", "--log",
                 (board / "plant.fflog").string()},
@@ -253,6 +257,18 @@ TEST_F(AceOnTheVehicle, TomBNamesTheNodesThatNeverSentAHeartbeat) {
             "flatfloor-onboard: waiting for " + nodes + " (their heartbeats)\n" +
                 "flatfloor-onboard: hardware failure: no heartbeat from " + nodes +
                 " within 0.3 s of start-up; every thruster off, DACs at zero\n");
+}
+
+TEST_F(AceOnTheVehicle, TomBRefusesAHeartbeatTimeoutShorterThanItsCycle) {
+  open_line();
+  const int status = testing::run_program(
+      {(bin / "flatfloor-onboard").string(), "--config", (source / "config/vehicle.toml").string(),
+       "--device", slave_name_, "--devices-interface", choose_bus("udp"), "--heartbeat-timeout",
+       "0.05"},
+      dir_ / "onboard.txt");
+  EXPECT_EQ(status, 2);
+  EXPECT_EQ(tests::read_text(dir_ / "onboard.txt"),
+            "flatfloor-onboard: --heartbeat-timeout 0.05: expected s from one major cycle (0.1) to 60\n");
 }
 
 // A stop while TOM-B waits for its nodes (systemctl stop on a board whose CAN is down) ends it
