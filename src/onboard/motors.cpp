@@ -10,20 +10,21 @@ namespace flatfloor::onboard {
 namespace {
 
 // A motor still turning against the requested direction is stopped first (line 7799): the
-// reversal comes a cycle later, once the resolvers show it has stopped.
+// reversal comes a cycle later, once the resolvers show it has stopped. The product, not the
+// sign bits: a resolver that did not move reads +0.0, which is at rest, not turning positive.
 bool reverses(double requested, double measured, double stopped) {
-  return std::abs(measured) >= stopped && requested != 0.0 &&
-         std::signbit(requested) != std::signbit(measured);
+  return requested * measured < 0.0 && std::abs(measured) >= stopped;
 }
 
 }  // namespace
 
 double motor_rate(Axis axis, const VehicleState& state, const CommandValues& command,
                   const VehicleConfig& c) {
+  // Rate mode drives the commanded rate whether or not the motor has reached it (the listing's
+  // Q = XCMD, line 7774): inside the rate deadband the motor is running as asked.
+  if (command.mode == CommandMode::rate) return command.value[axis];
   if (!outside_deadband(axis, state, command, c)) return 0.0;
-  const double error = axis_error(axis, state, command);
-  return command.mode == CommandMode::rate ? command.value[axis]
-                                           : error / (3.0 * c.major_cycle);
+  return axis_error(axis, state, command) / (3.0 * c.major_cycle);
 }
 
 std::optional<DacCounts> motor_counts(const VehicleState& state, const CommandValues& command,

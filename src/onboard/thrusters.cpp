@@ -98,13 +98,21 @@ double firing_time(double velocity, double displacement, double acceleration,
   const double t = major_cycle;
   const double coast = v * t;                        // X1: where coasting ends the cycle
   const double full = coast + a * t * t / 2.0;       // X2: firing toward it all cycle
-  if (d > full) return sd * (std::sqrt(v * v + 2.0 * a * d) - v) / a;  // more than a cycle
-  if (d > coast) return sd * (t - std::sqrt(t * t - 2.0 * (d - coast) / a));  // within it
+  const double beyond = sd * (std::sqrt(v * v + 2.0 * a * d) - v) / a;  // more than a cycle
+  if (d > full) return beyond;
+  if (d > coast) {  // within it
+    // At D = X2 rounding can leave the radicand an ulp below zero; the listing then takes the
+    // long formula (line 8117), which meets this one there.
+    const double radicand = t * t - 2.0 * (d - coast) / a;
+    return radicand < 0.0 ? beyond : sd * (t - std::sqrt(radicand));
+  }
   // Coasting overshoots: brake.
   const double within = t * t - 2.0 * (coast - d) / a;
   if (within >= 0.0) return -sd * (t - std::sqrt(within));
-  // Cannot stop at the target in this cycle: brake until the base is back at it.
-  return -sd * (v + std::sqrt(v * v - 2.0 * a * d)) / a;
+  // Cannot stop at the target in this cycle: brake until the base is back at it. Here
+  // V T > D + a T^2 / 2, so V^2 > 2 a D: the radicand is negative only by rounding (V^2 = 2 a D,
+  // braking exactly onto the target), where the listing (line 8109) took the root of it.
+  return -sd * (v + std::sqrt(std::max(v * v - 2.0 * a * d, 0.0))) / a;
 }
 
 SidePair check_thrust_limit(SidePair pair, double limit) {

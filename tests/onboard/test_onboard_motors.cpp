@@ -38,6 +38,17 @@ TEST(MotorCounts, RateModeTakesTheCommandedRate) {
   EXPECT_EQ(*motor_counts(VehicleState{}, cmd, c), (DacCounts{2, -10, 0}));
 }
 
+TEST(MotorCounts, RateModeKeepsAMotorThatRunsAtTheCommandedRate) {
+  // Z already at its commanded 0.02 m/s (inside epsl_rate): the DAC keeps the rate (the listing's
+  // Q = XCMD, line 7774), it does not stop the motor for a cycle.
+  const auto c = simple_vehicle();
+  auto cmd = position_command(0.02, -0.05, 0.0);
+  cmd.mode = CommandMode::rate;
+  VehicleState s;
+  s.velocity[z] = 0.02;
+  EXPECT_EQ(*motor_counts(s, cmd, c), (DacCounts{2, -10, 0}));
+}
+
 TEST(MotorCounts, CountsAreClampedToTwelveBitBipolar) {
   auto c = simple_vehicle();
   c.daccal = {1e5, 1e5, 1e5};
@@ -57,6 +68,18 @@ TEST(MotorCounts, NoSuddenReversalAMotorStillTurningIsStoppedFirst) {
   // Once it has stopped, it goes.
   s.velocity[z] = 0.0;
   EXPECT_EQ((*motor_counts(s, position_command(0.3, 0.06, 0.0), c))[0], 10);
+}
+
+TEST(MotorCounts, WithNoStoppedThresholdAMotorAtRestStartsEitherWay) {
+  // stopped_rate 0 is allowed; a resolver that did not move differentiates to +0.0, which must
+  // not count as turning positive (a sign-bit test would hold Z at zero for ever).
+  auto c = simple_vehicle();
+  c.stopped_rate = {0.0, 0.0, 0.0};
+  EXPECT_EQ(*motor_counts(VehicleState{}, position_command(-0.3, 0.06, 0.0), c),
+            (DacCounts{-10, 4, 0}));
+  VehicleState s;
+  s.velocity[z] = -0.0;
+  EXPECT_EQ(*motor_counts(s, position_command(0.3, -0.06, 0.0), c), (DacCounts{10, -4, 0}));
 }
 
 TEST(MotorCounts, SameDirectionIsNoReversal) {

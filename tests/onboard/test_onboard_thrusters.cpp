@@ -53,6 +53,24 @@ TEST(FiringTime, OvershootBeyondOneCycleBrakesUntilBackAtTheTarget) {
   EXPECT_NEAR(firing_time(2.0, 0.0, 2.0, 1.0), -2.0, tight);
 }
 
+TEST(FiringTime, FiringAllCycleOntoTheTargetIsOneCycleNotNaN) {
+  // D = X2 = V T + a T^2 / 2 exactly: the radicand T^2 - 2 (D - X1) / a comes out one ulp
+  // negative; the listing's RA < 0 guard (line 8117) sends it to the long formula (line 8125).
+  // (sqrt(0.35^2 + 2 * 0.4 * 0.55) - 0.35) / 0.4 = (0.75 - 0.35) / 0.4 = 1 s.
+  EXPECT_NEAR(firing_time(0.35, 0.55, 0.4, 1.0), 1.0, tight);
+  EXPECT_NEAR(firing_time(-0.35, -0.55, 0.4, 1.0), -1.0, tight);
+  // TOM-B's own acceleration (2 NTHR THRUST / MASS) at its 0.1 s cycle.
+  EXPECT_NEAR(firing_time(0.016, 0.0019534256733494005, 0.070685134669880037, 0.1), 0.1, 1e-9);
+}
+
+TEST(FiringTime, BrakingExactlyOntoTheTargetIsNotNaN) {
+  // V^2 = 2 a D (0.0441 = 2 * 0.7 * 0.0315): braking from 0.21 m/s at 0.7 m/s^2 stops on the
+  // target after V / a = 0.3 s. Line 8108's radicand comes out one ulp negative; it cannot be
+  // negative in exact arithmetic on this branch (V T > D + a T^2 / 2 gives V^2 > 2 a D).
+  EXPECT_NEAR(firing_time(0.21, 0.0315, 0.7, 0.3), -0.3, 1e-9);
+  EXPECT_NEAR(firing_time(-0.21, -0.0315, 0.7, 0.3), 0.3, 1e-9);
+}
+
 // ---- The profile law (control_law = profile): a = 2, T = 1, so tau = max(5 s, 10 T) = 10 s ----
 
 TEST(ProfileVelocityChange, FarAwayTheSpeedIsTheBrakingCurveAtHalfTheAuthority) {
@@ -215,6 +233,10 @@ TEST(ThrustersToUse, AtLeastOneAtMostAllAndEachWithinOneCycle) {
   EXPECT_EQ(thrusters_to_use(-2.5, 1.0, 3), 3);
   EXPECT_EQ(thrusters_to_use(10.0, 1.0, 3), 3);
   EXPECT_EQ(thrusters_to_use(0.25, 0.1, 5), 3);
+  // A whole number of cycles computed an ulp over is that many thrusters, not one more
+  // (docs/onboard.md, deviation 10).
+  EXPECT_EQ(thrusters_to_use(0.30000000000000004, 0.1, 4), 3);
+  EXPECT_EQ(thrusters_to_use(1.3345000000000002 / 13.345, 0.1, 4), 1);
 }
 
 // ---- ITABLE, TABLE, FIRE/LDBUF: 10 N thrusters, T = 1 s, 100 counts per cycle ----
@@ -261,6 +283,20 @@ TEST(FiringTable, JetBufferPutsEachEntryOnItsChannel) {
 }
 
 // ---- THRSTR ----
+
+TEST(ThrusterImpulses, FiringAllCycleOntoTheTargetGivesAFullCycleNotNaN) {
+  // At 0.35 m/s with 0.55 m to go G is 1 s (FiringTime above): 1 * 100 * 0.4 = 40 N s, 20 a side.
+  const auto c = simple_vehicle();
+  VehicleState s;
+  s.velocity[x] = 0.35;
+  CommandValues cmd;
+  cmd.value[x] = 0.55;
+  const auto b = thruster_impulses(s, cmd, c);
+  EXPECT_NEAR(b.x.f1, 20.0, 1e-9);
+  EXPECT_NEAR(b.x.f2, 20.0, 1e-9);
+  EXPECT_NEAR(b.y.f1, 0.0, 1e-9);
+  EXPECT_NEAR(b.y.f2, 0.0, 1e-9);
+}
 
 TEST(ThrusterImpulses, PositionModeTranslationAlongFloorX) {
   // a = min(ACC) = 2 * 2 * 10 / 100 = 0.4 m/s^2. 0.15 m from rest: fire 1 - sqrt(1 - 0.75) =

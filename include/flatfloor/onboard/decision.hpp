@@ -25,8 +25,8 @@ bool outside_deadband(Axis axis, const VehicleState& state, const CommandValues&
                       const VehicleConfig& c);
 
 // DECISN's thruster half (CHKCMD(1, 3, ...)): is yaw, x or y outside its deadband? The motor
-// half is decided per motor in MOTORS (motor_rate), so that a motor inside its deadband is
-// stopped instead of left turning at its last rate.
+// half is decided per motor in MOTORS (motor_rate), so that a motor inside its position
+// deadband is stopped instead of left turning at its last rate.
 bool thrusters_needed(const VehicleState& state, const CommandValues& command,
                       const VehicleConfig& c);
 

@@ -10,8 +10,9 @@
 
 namespace flatfloor::onboard {
 
-// The rate asked of one motor: the command itself in rate mode; in position mode the rate that
-// closes the error in three major cycles. Zero inside the deadband.
+// The rate asked of one motor: the command itself in rate mode (also once the motor runs at it);
+// in position mode the rate that closes the error in three major cycles, zero inside the
+// deadband.
 double motor_rate(Axis axis, const VehicleState& state, const CommandValues& command,
                   const VehicleConfig& c);
 

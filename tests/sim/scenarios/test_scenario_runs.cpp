@@ -165,6 +165,27 @@ TEST_F(Scenarios, YawTranslateIsTracked) {
   EXPECT_LE(run.summary["tracking"]["rms_position_m"].get<double>(), 2.0);
 }
 
+TEST_F(Scenarios, ZRateDriveKeepsTheCommandedRate) {
+  // Rate mode: Z at 0.016 m/s for 10 s. Once the drive runs at that rate the resolvers read ten
+  // steps of their 12 bits a cycle, exactly 0.016 m/s, inside epsl_rate: its DAC keeps the rate's
+  // count, 0.016 * DACCAL = 655.04 -> 655; it is not dropped to DACCOF and restarted
+  // (docs/onboard.md, deviation 4). plant.dacs logs each change: on once, off once.
+  const auto run = run_flatfloor("z-rate", dir_);
+  expect_all_passed(run, dir_);
+  std::vector<std::pair<double, double>> changes;
+  for (const auto& sample : csv_column(run.out / "csv" / "plant.dacs.csv", "z"))
+    if (changes.empty() || sample.second != changes.back().second) changes.push_back(sample);
+  ASSERT_EQ(changes.size(), 3U) << "the Z DAC changed " << changes.size() - 1 << " times";
+  EXPECT_EQ(changes[1].second, 655.0);
+  EXPECT_LE(changes[1].first, 0.3) << "the command is taken in the first cycles";
+  EXPECT_EQ(changes[2].second, 0.0);
+  EXPECT_GE(changes[2].first, 10.0) << "stopped only when the command stops";
+  // 9.8 s at 655 / 40940 m/s (the DAC on from 0.2 s to 10 s).
+  const auto z = csv_column(run.out / "csv" / "plant.state.csv", "z");
+  ASSERT_FALSE(z.empty());
+  EXPECT_NEAR(z.back().second, 9.8 * 655.0 / 40940.0, 1e-3);
+}
+
 TEST_F(Scenarios, LockstepIsDeterministic) {
   const auto first = run_flatfloor("pitch", dir_ / "a");
   const auto second = run_flatfloor("pitch", dir_ / "b");
