@@ -284,6 +284,14 @@ TEST(FiringTable, JetBufferPutsEachEntryOnItsChannel) {
 
 // ---- THRSTR ----
 
+// The X pair's and the Y pair's impulses, N s.
+void expect_impulses(const BodyImpulses& b, double x1, double x2, double y1, double y2) {
+  EXPECT_NEAR(b.x.f1, x1, 1e-9);
+  EXPECT_NEAR(b.x.f2, x2, 1e-9);
+  EXPECT_NEAR(b.y.f1, y1, 1e-9);
+  EXPECT_NEAR(b.y.f2, y2, 1e-9);
+}
+
 TEST(ThrusterImpulses, FiringAllCycleOntoTheTargetGivesAFullCycleNotNaN) {
   // At 0.35 m/s with 0.55 m to go G is 1 s (FiringTime above): 1 * 100 * 0.4 = 40 N s, 20 a side.
   const auto c = simple_vehicle();
@@ -291,11 +299,7 @@ TEST(ThrusterImpulses, FiringAllCycleOntoTheTargetGivesAFullCycleNotNaN) {
   s.velocity[x] = 0.35;
   CommandValues cmd;
   cmd.value[x] = 0.55;
-  const auto b = thruster_impulses(s, cmd, c);
-  EXPECT_NEAR(b.x.f1, 20.0, 1e-9);
-  EXPECT_NEAR(b.x.f2, 20.0, 1e-9);
-  EXPECT_NEAR(b.y.f1, 0.0, 1e-9);
-  EXPECT_NEAR(b.y.f2, 0.0, 1e-9);
+  expect_impulses(thruster_impulses(s, cmd, c), 20.0, 20.0, 0.0, 0.0);
 }
 
 TEST(ThrusterImpulses, PositionModeTranslationAlongFloorX) {
@@ -305,11 +309,7 @@ TEST(ThrusterImpulses, PositionModeTranslationAlongFloorX) {
   VehicleState s;
   CommandValues cmd;
   cmd.value[x] = 0.15;
-  const auto b = thruster_impulses(s, cmd, c);
-  EXPECT_NEAR(b.x.f1, 10.0, 1e-9);
-  EXPECT_NEAR(b.x.f2, 10.0, 1e-9);
-  EXPECT_NEAR(b.y.f1, 0.0, 1e-9);
-  EXPECT_NEAR(b.y.f2, 0.0, 1e-9);
+  expect_impulses(thruster_impulses(s, cmd, c), 10.0, 10.0, 0.0, 0.0);
 }
 
 TEST(ThrusterImpulses, FloorImpulseIsTurnedIntoTheBodyFrame) {
@@ -320,11 +320,7 @@ TEST(ThrusterImpulses, FloorImpulseIsTurnedIntoTheBodyFrame) {
   CommandValues cmd;
   cmd.value[yaw] = std::numbers::pi / 2;
   cmd.value[x] = 0.15;
-  const auto b = thruster_impulses(s, cmd, c);
-  EXPECT_NEAR(b.y.f1, -10.0, 1e-9);
-  EXPECT_NEAR(b.y.f2, -10.0, 1e-9);
-  EXPECT_NEAR(b.x.f1, 0.0, 1e-9);
-  EXPECT_NEAR(b.x.f2, 0.0, 1e-9);
+  expect_impulses(thruster_impulses(s, cmd, c), 0.0, 0.0, -10.0, -10.0);
 }
 
 TEST(ThrusterImpulses, RateModeHalvesTheRateErrors) {
