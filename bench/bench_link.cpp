@@ -87,12 +87,15 @@ BENCHMARK(BM_EncodeTelemetry);
 BENCHMARK(BM_DecodeCommand);
 BENCHMARK(BM_DecodeTelemetry);
 
-void BM_Crc32c(benchmark::State& state) {
+// crc32c as the link and the log call it (the hardware's instructions where the CPU has them)
+// against the table method it replaced, in one run.
+void crc(benchmark::State& state, Crc32cFunction method) {
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(state.range(0)), 0x5A);
-  for (auto _ : state) benchmark::DoNotOptimize(crc32c(bytes));
+  for (auto _ : state) benchmark::DoNotOptimize(method(bytes));
   state.SetBytesProcessed(state.iterations() * state.range(0));
 }
-BENCHMARK(BM_Crc32c)->Arg(64)->Arg(4096);
+BENCHMARK_CAPTURE(crc, Crc32c, crc32c)->Arg(64)->Arg(256)->Arg(4096);
+BENCHMARK_CAPTURE(crc, Crc32cTable, crc32c_table)->Arg(64)->Arg(256)->Arg(4096);
 
 // A command frame out through the termios transport, echoed back by the pty master, received and
 // accepted: one iteration is one round trip.

@@ -7,6 +7,8 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -53,6 +55,45 @@ TEST(Crc32c, CheckValueOfTheCatalogue) {
 }
 
 TEST(Crc32c, EmptyInputIsZero) { EXPECT_EQ(crc32c({}), 0U); }
+
+TEST(Crc32c, TableAndHardwareGiveTheCheckValue) {
+  EXPECT_EQ(crc32c_table(bytes_of("123456789")), 0xE3069283U);
+  EXPECT_EQ(crc32c_table({}), 0U);
+  if (const Crc32cFunction hardware = crc32c_hardware()) {
+    EXPECT_EQ(hardware(bytes_of("123456789")), 0xE3069283U);
+    EXPECT_EQ(hardware({}), 0U);
+  }
+}
+
+// Every x86-64 since 2008 has SSE4.2, every ARMv8.1 (and qemu-aarch64's cpu) the CRC32
+// instructions: where the tests run, the hardware variant must be the one chosen and tested.
+TEST(Crc32c, TheHardwareVariantExistsOnTheTestMachines) {
+#if defined(__x86_64__) || defined(__aarch64__)
+  EXPECT_NE(crc32c_hardware(), nullptr);
+#else
+  GTEST_SKIP() << "no hardware variant for this architecture";
+#endif
+}
+
+// The hardware variant takes eight bytes at a time from any address, then the tail bytewise:
+// every start offset within a word and every length around the word boundaries, then random ones.
+TEST(Crc32c, HardwareAgreesWithTheTableAtEveryAlignmentAndLength) {
+  const Crc32cFunction hardware = crc32c_hardware();
+  if (hardware == nullptr) GTEST_SKIP() << "no hardware variant on this machine";
+  std::mt19937 random(16);
+  Bytes buffer(4096 + 16);
+  for (auto& b : buffer) b = static_cast<std::uint8_t>(random());
+  const auto check = [&](std::size_t offset, std::size_t length) {
+    const std::span<const std::uint8_t> bytes(buffer.data() + offset, length);
+    ASSERT_EQ(hardware(bytes), crc32c_table(bytes)) << "offset " << offset << " length " << length;
+    ASSERT_EQ(crc32c(bytes), crc32c_table(bytes)) << "offset " << offset << " length " << length;
+  };
+  for (std::size_t offset = 0; offset < 16; ++offset)
+    for (std::size_t length = 0; length <= 80; ++length) check(offset, length);
+  std::uniform_int_distribution<std::size_t> offset_of(0, 15), length_of(0, 4096);
+  for (int i = 0; i < 2000; ++i) check(offset_of(random), length_of(random));
+  check(0, 4096);
+}
 
 TEST(Cobs, EncodesTheWorkedExamplesOfTheCobsPaper) {
   struct Case {

@@ -13,6 +13,16 @@ namespace flatfloor::link {
 
 inline constexpr std::uint32_t crc32c_check_value = 0xE3069283U;
 
+// The hardware's CRC32C instructions where the CPU has them (SSE4.2 on x86-64, ARMv8's CRC on
+// aarch64; asked once, at the first call), else the table method. Allocation-free.
 std::uint32_t crc32c(std::span<const std::uint8_t> bytes);
+
+using Crc32cFunction = std::uint32_t (*)(std::span<const std::uint8_t> bytes);
+// The hardware variant crc32c uses, or nullptr where this CPU or build has none; for the tests
+// and the benchmark, which hold it against the table method.
+Crc32cFunction crc32c_hardware();
+// The portable method, one byte at a time through a 256-entry table: the fallback, and the
+// reference the hardware variants are tested against.
+std::uint32_t crc32c_table(std::span<const std::uint8_t> bytes);
 
 }  // namespace flatfloor::link
