@@ -1,11 +1,16 @@
 // OMM's cost: one major cycle at N = 4 and N = 10 for each integrator, with the hand controller
 // held (the usual case: the per-demand set-up is cached) and changing every cycle (the worst case),
 // and Table 2-3's 60-minute run (36,000 major cycles) without I/O. The target is 1 us per major
-// cycle at N = 10 on one core (docs/omm-svx.md).
+// cycle at N = 10 on one core (docs/omm-svx.md). Then `flatfloor-mainframe simulate`'s two halves
+// over a 60-minute hand file: the rows (OMM and SVX), and their CSV, written to /dev/null.
 
+#include "flatfloor/mainframe/batch.hpp"
 #include "flatfloor/mainframe/omm.hpp"
 
 #include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <vector>
 
 namespace mf = flatfloor::mainframe;
 
@@ -47,8 +52,24 @@ void run_60_minutes(benchmark::State& st, mf::Integrator integrator) {
   st.SetItemsProcessed(st.iterations() * 36000);
 }
 
+const std::vector<mf::HandWord> hand_60_minutes(36000, held_word);
+
+void simulate_60_minutes(benchmark::State& st) {
+  for (auto _ : st) benchmark::DoNotOptimize(mf::simulate(mf::MainframeConfig{}, hand_60_minutes));
+}
+
+void csv_60_minutes(benchmark::State& st) {
+  const auto rows = mf::simulate(mf::MainframeConfig{}, hand_60_minutes);
+  for (auto _ : st) {
+    std::ofstream out("/dev/null");
+    mf::write_simulation_csv(out, rows);
+  }
+}
+
 }  // namespace
 
+BENCHMARK(simulate_60_minutes)->Unit(benchmark::kMillisecond);
+BENCHMARK(csv_60_minutes)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(major_cycle, report_held, mf::Integrator::report, false)->Arg(4)->Arg(10);
 BENCHMARK_CAPTURE(major_cycle, exact_held, mf::Integrator::exact, false)->Arg(4)->Arg(10);
 BENCHMARK_CAPTURE(major_cycle, report_changing, mf::Integrator::report, true)->Arg(4)->Arg(10);

@@ -29,18 +29,20 @@ std::vector<SimulationRow> simulate(const MainframeConfig& config,
   return rows;
 }
 
+void write_simulation_csv(std::ostream& out, std::span<const SimulationRow> rows) {
+  CsvWriter csv(out);
+  csv.header({"t", "x", "y", "z", "vx", "vy", "vz", "lx", "ly", "lz", "q1", "q2", "q3", "q4", "m",
+              "cmd_yaw", "cmd_x", "cmd_y", "cmd_z", "cmd_pitch", "cmd_roll", "cmd_mode"});
+  for (const auto& row : rows) {
+    csv.real(row.t);
+    for (double s : row.state.to_array()) csv.real(s);
+    csv.command(row.command);
+    csv.end_row();
+  }
+}
+
 void write_simulation_csv(const std::filesystem::path& file, std::span<const SimulationRow> rows) {
-  write_atomically(file, [&](std::ostream& out) {
-    CsvWriter csv(out);
-    csv.header({"t", "x", "y", "z", "vx", "vy", "vz", "lx", "ly", "lz", "q1", "q2", "q3", "q4",
-                "m", "cmd_yaw", "cmd_x", "cmd_y", "cmd_z", "cmd_pitch", "cmd_roll", "cmd_mode"});
-    for (const auto& row : rows) {
-      csv.real(row.t);
-      for (double s : row.state.to_array()) csv.real(s);
-      csv.command(row.command);
-      csv.end_row();
-    }
-  });
+  write_atomically(file, [&](std::ostream& out) { write_simulation_csv(out, rows); });
 }
 
 }  // namespace flatfloor::mainframe

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -90,18 +92,43 @@ TEST_F(MainframeCli, SimulateWritesOneRowPerMajorCycleFromTimeZero) {
   EXPECT_GT(std::stod(last[1]), 0.0);
 }
 
-TEST_F(MainframeCli, RealsCarrySeventeenSignificantDigits) {
+TEST_F(MainframeCli, RealsAreInTheShortestFormThatReadsBack) {
   const auto hand = write("HNDSGL.DAT", "100000000000\n");
   const auto csv = dir_ / "out.csv";
   ASSERT_EQ(run("simulate --hand " + hand.string() + " --csv " + csv.string()).status, 0);
-  const auto x = split(lines_of(read_text(csv))[2])[1];
-  // Significant digits: those from the first non-zero one up to the exponent.
-  const auto mantissa = x.substr(0, x.find('e'));
-  const auto first = mantissa.find_first_of("123456789");
-  ASSERT_NE(first, std::string::npos) << x;
-  const auto digits = std::count_if(mantissa.begin() + static_cast<long>(first), mantissa.end(),
-                                    [](char ch) { return ch >= '0' && ch <= '9'; });
-  EXPECT_EQ(digits, 17) << x;
+  const auto second = split(lines_of(read_text(csv))[2]);
+  EXPECT_EQ(second[0], "0.1");  // not 0.10000000000000001
+  EXPECT_EQ(second[14], "3282.75");
+  EXPECT_EQ(second[13], "1");
+}
+
+// Every field of a 200-cycle run read back with strtod has the library's value bit for bit
+// (the sign of a zero included).
+TEST_F(MainframeCli, EveryCsvFieldReadsBackBitIdentical) {
+  const auto hand = source_dir / "config/hand/demo.dat";
+  const auto csv = dir_ / "out.csv";
+  ASSERT_EQ(run("simulate --hand " + hand.string() + " --csv " + csv.string() +
+                " --orbit-rate 0.001183776").status, 0);
+  namespace mf = flatfloor::mainframe;
+  mf::MainframeConfig config;
+  config.orbit_rate = 0.001183776;
+  const auto expected = mf::simulate(config, mf::read_hand_file(hand));
+  const auto rows = lines_of(read_text(csv));
+  ASSERT_EQ(rows.size(), expected.size() + 1);
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    const auto fields = split(rows[k + 1]);
+    ASSERT_EQ(fields.size(), 22u);
+    const auto& e = expected[k];
+    std::vector<double> want{e.t};
+    for (double s : e.state.to_array()) want.push_back(s);
+    for (double c : {e.command.yaw, e.command.x, e.command.y, e.command.z, e.command.pitch,
+                     e.command.roll})
+      want.push_back(c);
+    for (std::size_t i = 0; i < want.size(); ++i)
+      ASSERT_EQ(bits(std::strtod(fields[i].c_str(), nullptr)), bits(want[i]))
+          << "row " << k << " field " << i << ": '" << fields[i] << "'";
+  }
 }
 
 TEST_F(MainframeCli, DatConfigAndIntegratorChoicesAllRun) {

@@ -134,14 +134,14 @@ TEST(ReadStateCsv, FromAFileAndAMissingFile) {
   }
 }
 
-TEST(WriteCommandCsv, WritesHeaderSeventeenDigitsAndIntegerMode) {
+TEST(WriteCommandCsv, WritesHeaderShortestRealsAndIntegerMode) {
   std::ostringstream out;
   write_command_csv(out, {{0.1, 0.0, 11.668, 2.4384, -0.5, 1e-20, CommandMode::position},
-                          {0.0, -1.0, 2.0, -3.0, 0.0, 0.0, CommandMode::rate}});
+                          {0.0, -1.0, 2.0, -3.0, -0.0, 1.0 / 3.0, CommandMode::rate}});
   EXPECT_EQ(out.str(),
             "cmd_yaw,cmd_x,cmd_y,cmd_z,cmd_pitch,cmd_roll,cmd_mode\n"
-            "0.10000000000000001,0,11.667999999999999,2.4384000000000001,-0.5,9.9999999999999995e-21,1\n"
-            "0,-1,2,-3,0,0,0\n");
+            "0.1,0,11.668,2.4384,-0.5,1e-20,1\n"
+            "0,-1,2,-3,-0,0.3333333333333333,0\n");
 }
 
 TEST(WriteCommandCsv, ValuesReadBackExactly) {
@@ -176,7 +176,7 @@ TEST(WriteCommandCsv, ToAFileAndToAnUnwritablePath) {
   text << in.rdbuf();
   EXPECT_EQ(text.str(),
             "cmd_yaw,cmd_x,cmd_y,cmd_z,cmd_pitch,cmd_roll,cmd_mode\n"
-            "0,0,11.667999999999999,2.4384000000000001,0,0,1\n");
+            "0,0,11.668,2.4384,0,0,1\n");
   const auto bad = scratch("no_such_dir") / "commands.csv";
   try {
     write_command_csv(bad, {});

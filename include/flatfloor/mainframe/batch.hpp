@@ -8,6 +8,7 @@
 #include "flatfloor/mainframe/state_vector.hpp"
 
 #include <filesystem>
+#include <iosfwd>
 #include <span>
 #include <vector>
 
@@ -23,8 +24,10 @@ struct SimulationRow {
 // (OMVMDL's loop: the run ends with the hand file, as HNDCTL's END= does).
 std::vector<SimulationRow> simulate(const MainframeConfig& config, std::span<const HandWord> hand);
 
-// Header `t,x,y,z,vx,vy,vz,lx,ly,lz,q1,q2,q3,q4,m,cmd_yaw,...,cmd_mode`, reals with 17 significant
-// digits. Written to a temporary file and renamed, so a failed run leaves no half-written CSV.
+// Header `t,x,y,z,vx,vy,vz,lx,ly,lz,q1,q2,q3,q4,m,cmd_yaw,...,cmd_mode`, reals in the shortest
+// form that reads back as the same double. Written to a temporary file and renamed, so a failed
+// run leaves no half-written CSV.
 void write_simulation_csv(const std::filesystem::path& file, std::span<const SimulationRow> rows);
+void write_simulation_csv(std::ostream& out, std::span<const SimulationRow> rows);
 
 }  // namespace flatfloor::mainframe
