@@ -1,12 +1,20 @@
 #!/usr/bin/env bash
-# Checks the vcan rig from the host: the self-test passes inside it, and COMMAND's output and exit
-# status come back out (zero and non-zero alike). Boots the VM three times (about 30 s under TCG);
-# where the host has vcan, vcan-run runs them natively instead.
-#   tests/rig/check.sh
+# Checks the vcan rig from the host, and runs the rig's suites (tests/rig/suites.sh: the self-test,
+# the SocketCAN suite, ISO-TP interop) in the same boots: two boots instead of five.
+#   - boot 1: suites.sh BUILD_DIR must exit 0 and its output must come back out (the self-test's
+#     summary line): a zero status, and a failing suite would make it 1;
+#   - boot 2: a COMMAND that prints the folder it runs in (the project's) and exits 42: a non-zero
+#     status comes back out as it is, and the output with it.
+# No boot of its own for `false` (status 1): boot 2 proves that a non-zero status comes out as it
+# is. Where the host has vcan, vcan-run runs them natively instead.
+#   tests/rig/check.sh [BUILD_DIR]       (default BUILD_DIR: build)
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd -P)
 run=$here/vcan-run
+build=${1:-build}
+# The suites' boot runs for minutes (the real-time flights among the vcan tests).
+export FLATFLOOR_RIG_TIMEOUT=${FLATFLOOR_RIG_TIMEOUT:-1800}
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 
@@ -31,10 +39,9 @@ expect() {
 }
 
 project=$(cd "$here/../.." && pwd -P)
-expect selftest 0 'selftest: 7 passed, 0 failed' tests/rig/selftest.sh
+expect suites 0 'selftest: 7 passed, 0 failed' tests/rig/suites.sh "$build"
 # Inside, COMMAND runs in the project's folder, and says so; its status 42 must come back out.
 # shellcheck disable=SC2016 # $PWD is the guest's, expanded inside
 expect nonzero-exit 42 "rig-output in $project" bash -c 'echo "rig-output in $PWD"; exit 42'
-expect false 1 '' false
 echo "rig check: $passed passed, $failed failed"
 ((failed == 0))

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The vcan rig's self-test: proves that real SocketCAN works where tests/rig/vcan-run puts its
 # command. Run it there:   tests/rig/vcan-run tests/rig/selftest.sh
-# (tests/rig/check.sh runs this and also checks that exit codes come back from the VM.)
+# (tests/rig/suites.sh runs this with the other suites in one boot, under tests/rig/check.sh.)
 # Checks: vcan0/vcan1 exist and are up, the CAN modules are there, candump/cansend exchange SFF and
 # EFF frames, an error frame sent from a raw socket reaches only receivers that asked for it
 # (CAN_RAW_ERR_FILTER) and candump -e decodes it, isotpsend/isotprecv exchange a multi-frame PDU
