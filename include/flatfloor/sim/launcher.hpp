@@ -12,6 +12,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "flatfloor/sim/scenario.hpp"
@@ -92,6 +93,8 @@ class ProcessGroup {
 
   bool running(const std::string& name) const;
   std::size_t running_count() const;
+  // The children that are stopped now (SIGSTOP, a debugger): they answer nobody.
+  std::vector<std::string> stopped() const;
   std::filesystem::path stderr_path(const std::string& name) const;
 
  private:
@@ -152,14 +155,40 @@ struct LinkRunReport {
 // Throws std::runtime_error when the run folder cannot be prepared or the program is missing.
 LinkRunReport run_on_link(const LinkRun& run, std::ostream& progress);
 
-// Makes `dir` an empty run folder: created if missing; emptied, saying so on `progress`, if it
-// holds only what a run writes (.fflog, .stderr, .stdout, .json, .toml, launch.txt, csv/, plots/).
-// Anything else in it is a std::runtime_error: the launcher never deletes what it did not write.
-void prepare_run_dir(const std::filesystem::path& dir, std::ostream& progress);
+// A descriptor held for a run's life: what it claims (the run folder's lock, the bus's port) is
+// released when it closes. Closed on exec: no child holds it.
+class Held {
+ public:
+  Held() = default;
+  explicit Held(int fd) : fd_(fd) {}
+  Held(Held&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+  Held& operator=(Held&& other) noexcept;
+  Held(const Held&) = delete;
+  Held& operator=(const Held&) = delete;
+  ~Held();
+  int fd() const { return fd_; }
+
+ private:
+  int fd_ = -1;
+};
+
+// The run folder's lock file: an exclusive flock on it, held while a run uses the folder.
+inline constexpr const char* run_lock_file = "run.lock";
+
+// Makes `dir` an empty run folder and claims it: created if missing; locked (a folder another run
+// holds is a std::runtime_error naming it, before anything is touched); emptied, saying so on
+// `progress`, if it holds only what a run writes (.fflog, .stderr, .stdout, .json, .toml,
+// launch.txt, run.lock, csv/, plots/). Anything else in it is a std::runtime_error: the launcher
+// never deletes what it did not write. The folder stays claimed while the result lives.
+[[nodiscard]] Held prepare_run_dir(const std::filesystem::path& dir, std::ostream& progress);
 
 // The bus for one run: the scenario's (or the override's) interface, or for "udp" a loopback
-// multicast group on a UDP port the kernel has just handed out, so that runs at the same time
-// never share a bus.
-std::string choose_bus(const std::string& requested);
+// multicast group on a UDP port the kernel has just handed out. `hold` keeps 127.0.0.1 bound on
+// that port while the run lives, so no other run is handed it (docs/udp-bus.md).
+struct ChosenBus {
+  std::string spec;
+  Held hold;  // none for an interface or an explicit udp:GROUP:PORT
+};
+[[nodiscard]] ChosenBus choose_bus(const std::string& requested);
 
 }  // namespace flatfloor::sim

@@ -120,6 +120,13 @@ Scenario load_scenario(const std::filesystem::path& file);
 std::string calibrated_vehicle(const std::filesystem::path& vehicle,
                                const std::filesystem::path& fragment);
 
+// Every file the scenario's processes will read (commands or hand script, the mainframe's config,
+// the link config, the vehicle config with its calibration and sensor fragments, the plant
+// config), loaded as the process will load it, so that a damaged one is found before anything
+// starts. Throws (config::ConfigError or the loader's own error) naming the user's file and line:
+// for a calibration fragment the fragment's, not the run's merged vehicle config.
+void check_scenario_files(const Scenario& scenario);
+
 // "udp", "udp:GROUP:PORT" (checked by the bus as it opens) or a CAN interface name ("vcan0").
 bool valid_bus(const std::string& bus);
 

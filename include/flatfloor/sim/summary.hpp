@@ -33,6 +33,7 @@ struct RunRecord {
   std::string failure;                   // why, for failed (empty otherwise)
   std::filesystem::path plant_log;       // plant.fflog
   std::filesystem::path mainframe_log;   // mainframe.fflog
+  std::filesystem::path onboard_log;     // onboard.fflog: the commands TOM-B took
   std::filesystem::path plant_summary;   // the plant's --summary-json; may be missing
   double wall_seconds = 0.0;             // the launcher's wall clock from start to the last exit
   std::map<std::string, double> cpu_seconds;  // each process's user + system CPU time

@@ -7,8 +7,10 @@ flatfloor_library(flatfloor_launcher
     launcher.cpp
     process_group.cpp
     scenario.cpp
+    scenario_files.cpp
     summary.cpp
-  DEPS flatfloor_config flatfloor_link flatfloor_log)
+  DEPS flatfloor_config flatfloor_link flatfloor_log flatfloor_mainframe flatfloor_onboard
+       flatfloor_plant_settings flatfloor_can_udp)
 target_link_libraries(flatfloor_launcher PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 
 # `flatfloor ace`: an ACE plan (calib/) as a command sequence, and the ACE log from the run.

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <pty.h>
+#include <sys/file.h>
 #include <sys/socket.h>
 #include <termios.h>
 #include <unistd.h>
@@ -16,6 +17,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "flatfloor/can/open_bus.hpp"
+#include "flatfloor/config/error.hpp"
 #include "flatfloor/link/serial_port.hpp"
 #include "flatfloor/log/log.hpp"
 
@@ -113,7 +116,7 @@ std::string last_line(const fs::path& file) {
 bool run_file(const fs::path& entry) {
   const auto name = entry.filename().string();
   if (fs::is_directory(entry)) return name == "csv" || name == "plots";
-  if (name == "launch.txt") return true;
+  if (name == "launch.txt" || name == run_lock_file) return true;
   for (const char* ext : {".fflog", ".stderr", ".stdout", ".json", ".toml"})
     if (entry.extension() == ext) return true;
   return false;
@@ -180,6 +183,15 @@ std::optional<Outcome> decide(const ProcessGroup& group, const std::vector<Event
   return Outcome::failed;
 }
 
+// A stopped process (SIGSTOP, a debugger) answers nobody, and its peers then fail in their own
+// words (the mainframe's lost telemetry): said first, so the blame falls where it belongs.
+std::string stopped_note(const ProcessGroup& group) {
+  const auto names = group.stopped();
+  if (names.empty()) return "";
+  return fmt::format("{} stopped answering: {} stopped (SIGSTOP or a debugger)",
+                     fmt::join(names, ", "), names.size() == 1 ? "it is" : "they are");
+}
+
 // Waits until `done()` or `grace` has passed, adding every exit to `exits`; false on a signal.
 template <class Done>
 bool wait_for(ProcessGroup& group, std::chrono::milliseconds grace, std::vector<Event>& exits,
@@ -218,6 +230,12 @@ Outcome supervise(ProcessGroup& group, const Scenario& scenario, std::chrono::mi
       if (!wait_for(group, grace, exits, [&] { return group.running_count() == 0; }))
         return Outcome::interrupted;
       outcome = decide(group, exits, record.failure);
+    }
+  }
+  if (*outcome == Outcome::failed) {
+    if (const auto note = stopped_note(group); !note.empty()) {
+      record.failure = fmt::format("{}; then {}", note, record.failure);
+      progress << fmt::format("flatfloor: {}\n", note);
     }
   }
   for (const auto& e : exits)
@@ -369,7 +387,7 @@ std::vector<ProcessSpec> plan(const Scenario& s, const Wiring& w, const fs::path
 }
 
 LinkRunReport run_on_link(const LinkRun& run, std::ostream& progress) {
-  prepare_run_dir(run.run_dir, progress);
+  const Held folder = prepare_run_dir(run.run_dir, progress);
   ProcessSpec mainframe{"mainframe", run.bin_dir / "flatfloor-mainframe",
                         {"run", "--commands", run.commands.string(), "--device", run.device,
                          "--duration", number(run.duration), "--log",
@@ -413,59 +431,98 @@ LinkRunReport run_on_link(const LinkRun& run, std::ostream& progress) {
   return report;
 }
 
-void prepare_run_dir(const fs::path& dir, std::ostream& progress) {
+Held& Held::operator=(Held&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) close(fd_);
+    fd_ = std::exchange(other.fd_, -1);
+  }
+  return *this;
+}
+
+Held::~Held() {
+  if (fd_ >= 0) close(fd_);
+}
+
+Held prepare_run_dir(const fs::path& dir, std::ostream& progress) {
   std::error_code ec;
   if (!fs::exists(dir, ec)) {
     fs::create_directories(dir, ec);
     if (ec)
       throw std::runtime_error(fmt::format("{}: cannot create the run folder: {}", dir.string(),
                                            ec.message()));
-    return;
   }
   if (!fs::is_directory(dir, ec))
     throw std::runtime_error(fmt::format("{}: is not a folder", dir.string()));
+  // Before anything is cleared: a second run on the folder would empty it under the first, which
+  // would then summarise the second's half-written logs.
+  const auto lock_path = dir / run_lock_file;
+  Held lock(::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644));
+  if (lock.fd() < 0)
+    throw std::runtime_error(fmt::format("{}: cannot open the run folder's lock: {}",
+                                         lock_path.string(), std::strerror(errno)));
+  if (flock(lock.fd(), LOCK_EX | LOCK_NB) != 0) {
+    if (errno == EWOULDBLOCK)
+      throw std::runtime_error(fmt::format(
+          "{}: another run is using this folder (it holds {}); wait for it or choose another --out",
+          dir.string(), lock_path.string()));
+    throw std::runtime_error(fmt::format("{}: cannot lock: {}", lock_path.string(),
+                                         std::strerror(errno)));
+  }
   std::vector<fs::path> entries;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (!run_file(e.path()))
       throw std::runtime_error(fmt::format(
           "{}: holds {}, which no run writes; refusing to clear it (choose another --out)",
           dir.string(), e.path().filename().string()));
-    entries.push_back(e.path());
+    if (e.path().filename() != run_lock_file) entries.push_back(e.path());
   }
-  if (entries.empty()) return;
+  if (entries.empty()) return lock;
   progress << fmt::format("flatfloor: clearing {} (the previous run's {} files)\n", dir.string(),
                           entries.size());
   for (const auto& e : entries) fs::remove_all(e);
+  return lock;
 }
 
-std::string choose_bus(const std::string& requested) {
-  if (requested != "udp") return requested;
-  // The kernel hands out a UDP port no socket holds now; the bus's endpoints bind it moments
-  // later. Another run asking in between gets another port.
-  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) throw std::runtime_error(fmt::format("socket: {}", std::strerror(errno)));
+ChosenBus choose_bus(const std::string& requested) {
+  if (requested != "udp") return {requested, {}};
+  // The kernel hands out a UDP port no socket holds on 127.0.0.1, and this one keeps holding it
+  // while the run lives: the bus's endpoints bind the group's address on that port (a different
+  // address, so no conflict with this socket), and every other run asking is handed another port.
+  // Closing it at once would let the kernel hand the port out again while the group is live.
+  Held hold(socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0));
+  if (hold.fd() < 0) throw std::runtime_error(fmt::format("socket: {}", std::strerror(errno)));
   sockaddr_in address{};
   address.sin_family = AF_INET;
   address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   socklen_t size = sizeof address;
-  const bool ok = bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0 &&
-                  getsockname(fd, reinterpret_cast<sockaddr*>(&address), &size) == 0;
-  const int e = errno;
-  close(fd);
-  if (!ok) throw std::runtime_error(fmt::format("choosing a UDP port: {}", std::strerror(e)));
-  return fmt::format("udp:{}:{}", udp_group, ntohs(address.sin_port));
+  if (bind(hold.fd(), reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 ||
+      getsockname(hold.fd(), reinterpret_cast<sockaddr*>(&address), &size) != 0)
+    throw std::runtime_error(fmt::format("choosing a UDP port: {}", std::strerror(errno)));
+  return {fmt::format("udp:{}:{}", udp_group, ntohs(address.sin_port)), std::move(hold)};
 }
 
 RunReport run_scenario(const Scenario& scenario, const LaunchOptions& options,
                        std::ostream& progress) {
+  // Before anything is cleared or started: bad input loses nothing, and is said in one line.
+  check_scenario_files(scenario);
+  const ChosenBus bus = choose_bus(options.bus.empty() ? scenario.bus : options.bus);
+  try {
+    // Opened as the plant and TOM-B will open it: a group that is not one, a port out of range,
+    // a CAN interface that is missing or down.
+    can::open_bus(bus.spec);
+  } catch (const std::exception& e) {
+    throw config::ConfigError(options.bus.empty()
+                                  ? fmt::format("{}: bus: {}", scenario.file.string(), e.what())
+                                  : fmt::format("--bus {}: {}", options.bus, e.what()));
+  }
   RunReport report;
   report.run_dir = options.run_dir.empty() ? fs::path("out") / scenario.name : options.run_dir;
-  prepare_run_dir(report.run_dir, progress);
+  const Held folder = prepare_run_dir(report.run_dir, progress);
   const auto& dir = report.run_dir;
 
   Descriptors fds;
   Wiring wiring;
-  wiring.bus = choose_bus(options.bus.empty() ? scenario.bus : options.bus);
+  wiring.bus = bus.spec;
   wiring.ground = fds.pty();
   if (scenario.link.emulated()) {
     wiring.vehicle = fds.pty();
@@ -491,6 +548,7 @@ RunReport run_scenario(const Scenario& scenario, const LaunchOptions& options,
   RunRecord record;
   record.plant_log = dir / "plant.fflog";
   record.mainframe_log = dir / "mainframe.fflog";
+  record.onboard_log = dir / "onboard.fflog";
   record.plant_summary = dir / "plant.json";
   const auto started = Clock::now();
   // In real time every process logs CLOCK_MONOTONIC (steady_clock's clock here): the run's

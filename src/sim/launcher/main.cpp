@@ -198,15 +198,19 @@ int log_csv(const std::string& log, const std::string& dir) {
 int main(int argc, char** argv) {
   CLI::App app{"flatfloor: run a closed-loop scenario; convert run logs"};
   app.require_subcommand(1);
+  // An empty --out or --bus is a mistake (an unset shell variable), not a wish for the default.
+  const CLI::Validator non_empty(
+      [](const std::string& value) { return value.empty() ? std::string("expected a value, not an empty string") : std::string(); },
+      "NON-EMPTY");
 
   std::string scenario, summary_json, out, bus;
   bool no_plots = false;
   auto* run_cmd = app.add_subcommand("run", "run a scenario (config/scenarios/*.toml)");
   run_cmd->add_option("SCENARIO", scenario, "the scenario file")->required();
   run_cmd->add_option("--summary-json", summary_json, "also write the summary's figures as JSON");
-  run_cmd->add_option("--out", out, "the run folder (default: out/<scenario name>)");
+  run_cmd->add_option("--out", out, "the run folder (default: out/<scenario name>)")->check(non_empty);
   run_cmd->add_option("--bus", bus, "the CAN bus instead of the scenario's: udp, udp:GROUP:PORT "
-                                    "or an interface such as vcan0");
+                                    "or an interface such as vcan0")->check(non_empty);
   run_cmd->add_flag("--no-plots", no_plots, "skip tools/plot_run.py");
   std::string sensors;
   run_cmd->add_option("--sensors", sensors, "flatfloor-calib's --fragment for the executive's "
@@ -219,8 +223,9 @@ int main(int argc, char** argv) {
   ace_cmd->add_option("PLAN", plan, "the ACE plan (config/ace/plan.toml)")->required();
   ace_cmd->add_option("--scenario", base, "the closed loop to fly it in (default "
                                           "config/ace/base.toml)");
-  ace_cmd->add_option("--out", out, "the run folder (default: out/<the scenario's name>)");
-  ace_cmd->add_option("--bus", bus, "the CAN bus instead of the scenario's");
+  ace_cmd->add_option("--out", out, "the run folder (default: out/<the scenario's name>)")
+      ->check(non_empty);
+  ace_cmd->add_option("--bus", bus, "the CAN bus instead of the scenario's")->check(non_empty);
   ace_cmd->add_option("--reposition", reposition, "s to bring the base to each run's heading and "
                                                   "to rest (default 40)");
   ace_cmd->add_flag("--no-plots", no_plots, "skip tools/plot_run.py");

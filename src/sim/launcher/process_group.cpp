@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 
 #include "flatfloor/sim/launcher.hpp"
@@ -162,7 +164,11 @@ ProcessGroup::Event ProcessGroup::wait(std::chrono::milliseconds timeout) {
 
 std::vector<ProcessGroup::Event> ProcessGroup::stop_all(std::chrono::milliseconds grace) {
   std::vector<Event> exits;
-  for (const auto& c : children_) kill(c.pid, SIGTERM);
+  // SIGCONT after it: a stopped child handles its SIGTERM only once continued.
+  for (const auto& c : children_) {
+    kill(c.pid, SIGTERM);
+    kill(c.pid, SIGCONT);
+  }
   const auto deadline = Clock::now() + grace;
   while (!children_.empty()) {
     const auto left =
@@ -185,6 +191,20 @@ bool ProcessGroup::running(const std::string& name) const {
 }
 
 std::size_t ProcessGroup::running_count() const { return children_.size(); }
+
+std::vector<std::string> ProcessGroup::stopped() const {
+  std::vector<std::string> names;
+  for (const auto& c : children_) {
+    std::ifstream in(fmt::format("/proc/{}/stat", c.pid));
+    const std::string stat{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    // "pid (comm) S ...": the state follows the last ')', as comm may hold any character.
+    const auto close = stat.rfind(')');
+    if (close != std::string::npos && close + 2 < stat.size() &&
+        (stat[close + 2] == 'T' || stat[close + 2] == 't'))
+      names.push_back(c.name);
+  }
+  return names;
+}
 
 std::filesystem::path ProcessGroup::stderr_path(const std::string& name) const {
   return dir_ / (name + ".stderr");

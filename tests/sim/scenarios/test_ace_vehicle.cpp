@@ -150,7 +150,8 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
   const auto board = dir_ / "board";
   fs::create_directories(board);
   // The board's can0: kernel SocketCAN inside the vcan rig (label vcan), else a private UDP bus.
-  const std::string bus = FLATFLOOR_ACE_VCAN ? "vcan0" : choose_bus("udp");
+  const ChosenBus chosen = choose_bus(FLATFLOOR_ACE_VCAN ? "vcan0" : "udp");
+  const std::string& bus = chosen.spec;
   const auto onboard_log = board / "onboard.fflog";
   // The executive boots before its nodes, as a board may: it waits for their heartbeats before
   // it sends them anything (its GOHOME would be lost, and the read-back then a failure).
@@ -244,7 +245,8 @@ TEST_F(AceOnTheVehicle, ThePlanFliesOverTheLinkAndTheExecutivesOwnLogIsFitted) {
 // nothing, and stops as on a hardware failure (exit 4), before it opens its link.
 TEST_F(AceOnTheVehicle, TomBNamesTheNodesThatNeverSentAHeartbeat) {
   open_line();
-  const std::string bus = FLATFLOOR_ACE_VCAN ? "vcan0" : choose_bus("udp");
+  const ChosenBus chosen = choose_bus(FLATFLOOR_ACE_VCAN ? "vcan0" : "udp");
+  const std::string& bus = chosen.spec;
   const int status = testing::run_program(
       {(bin / "flatfloor-onboard").string(), "--config", (source / "config/vehicle.toml").string(),
        "--device", slave_name_, "--devices-interface", bus, "--devices-timeout", "0.3"},
@@ -261,9 +263,10 @@ TEST_F(AceOnTheVehicle, TomBNamesTheNodesThatNeverSentAHeartbeat) {
 
 TEST_F(AceOnTheVehicle, TomBRefusesAHeartbeatTimeoutShorterThanItsCycle) {
   open_line();
+  const ChosenBus bus = choose_bus("udp");
   const int status = testing::run_program(
       {(bin / "flatfloor-onboard").string(), "--config", (source / "config/vehicle.toml").string(),
-       "--device", slave_name_, "--devices-interface", choose_bus("udp"), "--heartbeat-timeout",
+       "--device", slave_name_, "--devices-interface", bus.spec, "--heartbeat-timeout",
        "0.05"},
       dir_ / "onboard.txt");
   EXPECT_EQ(status, 2);
@@ -275,7 +278,8 @@ TEST_F(AceOnTheVehicle, TomBRefusesAHeartbeatTimeoutShorterThanItsCycle) {
 // at once, as a stop does: exit 0.
 TEST_F(AceOnTheVehicle, TomBStopsWhileWaitingForItsNodes) {
   open_line();
-  const std::string bus = FLATFLOOR_ACE_VCAN ? "vcan0" : choose_bus("udp");
+  const ChosenBus chosen = choose_bus(FLATFLOOR_ACE_VCAN ? "vcan0" : "udp");
+  const std::string& bus = chosen.spec;
   ProcessGroup tom_b(dir_);
   tom_b.start({"onboard", bin / "flatfloor-onboard",
                {"--config", (source / "config/vehicle.toml").string(), "--device", slave_name_,

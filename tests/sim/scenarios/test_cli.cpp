@@ -3,6 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -43,6 +48,13 @@ TEST_F(Cli, BadOptionsAreExit2) {
   EXPECT_EQ(run({"fly"}), 2);
   EXPECT_EQ(run({"run", FLATFLOOR_SOURCE_DIR "/config/scenarios/hold.toml", "--bus", "can 0"}), 2);
   EXPECT_THAT(output(), HasSubstr("--bus can 0: expected udp, udp:GROUP:PORT or a CAN interface"));
+  // Empty (an unset shell variable) is not the default.
+  for (const char* option : {"--out", "--bus"}) {
+    EXPECT_EQ(run({"run", FLATFLOOR_SOURCE_DIR "/config/scenarios/hold.toml", option, ""}), 2);
+    EXPECT_THAT(output(), HasSubstr("expected a value, not an empty string"));
+    EXPECT_EQ(run({"ace", FLATFLOOR_SOURCE_DIR "/config/ace/plan.toml", option, ""}), 2);
+    EXPECT_THAT(output(), HasSubstr("expected a value, not an empty string"));
+  }
 }
 
 TEST_F(Cli, ARunFolderHoldingOtherFilesIsRefused) {
@@ -52,6 +64,76 @@ TEST_F(Cli, ARunFolderHoldingOtherFilesIsRefused) {
                  (dir_ / "out").string()}),
             2);
   EXPECT_THAT(output(), HasSubstr("holds notes.md, which no run writes"));
+}
+
+// A damaged file the scenario points to: one line naming that file (and its line) first, exit 2,
+// before any process starts or the run folder is made.
+class DamagedFile : public Cli, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(DamagedFile, IsFoundBeforeAnythingStarts) {
+  const std::string kind = GetParam();
+  const std::string config = FLATFLOOR_SOURCE_DIR "/config/";
+  const auto copy = [&](const std::string& name, const std::string& from, const std::string& tail) {
+    return write(name, tests::read_text(from) + tail).string();
+  };
+  std::string vehicle = config + "vehicle.toml", plant = config + "plant.toml",
+              calibration = config + "scenarios/calibration/plant.toml",
+              commands = config + "commands/hold.csv", link, sensors, bus = "udp";
+  std::string damaged;  // the file the message must name first
+  if (kind == "vehicle") damaged = vehicle = copy("vehicle.toml", vehicle, "\nbogus = 1\n");
+  if (kind == "plant") damaged = plant = copy("plant.toml", plant, "\nbogus = 1\n");
+  if (kind == "link") damaged = link = copy("link.toml", config + "link.toml", "\nbogus = 1\n");
+  if (kind == "commands") damaged = commands = copy("hold.csv", commands, "12.5,1,2\n");
+  if (kind == "calibration")
+    damaged = calibration = write("calibration.toml", "[initom]\nsnrc = [nan, 1e-5, 1e-5]\n").string();
+  if (kind == "sensors")
+    damaged = sensors = write("sensors.toml", "[initom]\nsnrc = [1e-5, 1e-5, 1e-5]\n").string();
+  std::string scenario_text = "name = \"damaged\"\nduration = 10.0\nclock = \"lockstep\"\n";
+  if (kind == "bus") scenario_text += "bus = \"udp:10.1.2.3:5000\"\n";
+  if (kind == "hand") {
+    damaged = copy("pitch.dat", config + "hand/pitch.dat", "000000 00x000\n");
+    scenario_text += "[mainframe]\nhand = \"" + damaged + "\"\nconfig = \"" + config +
+                     "scenarios/mainframe/pitch.toml\"\n";
+  } else {
+    scenario_text += "[mainframe]\ncommands = \"" + commands + "\"\n";
+  }
+  if (!link.empty()) scenario_text += "[link]\nconfig = \"" + link + "\"\n";
+  scenario_text += "[onboard]\nvehicle = \"" + vehicle + "\"\ncalibration = \"" + calibration + "\"\n";
+  if (!sensors.empty()) scenario_text += "sensors = \"" + sensors + "\"\n";
+  scenario_text += "[plant]\nconfig = \"" + plant + "\"\n[pass]\nexpect = \"complete\"\n";
+  const auto scenario = write("damaged.toml", scenario_text);
+  if (kind == "bus") damaged = scenario.string();
+  const auto out = dir_ / "run";
+  EXPECT_EQ(run({"run", scenario.string(), "--out", out.string(), "--no-plots"}), 2);
+  const auto said = output();
+  EXPECT_EQ(std::count(said.begin(), said.end(), '\n'), 1) << said;
+  EXPECT_THAT(said, ::testing::StartsWith("flatfloor run: " + damaged + ":")) << said;
+  if (kind == "calibration") {
+    EXPECT_THAT(said, HasSubstr(damaged + ":2: initom.snrc laid over " + vehicle + ": "));
+  }
+  EXPECT_FALSE(std::filesystem::exists(out)) << "the run folder was made";
+}
+
+INSTANTIATE_TEST_SUITE_P(EachKind, DamagedFile,
+                         ::testing::Values("vehicle", "plant", "link", "commands", "hand",
+                                           "calibration", "sensors", "bus"));
+
+// A run folder another run holds (its lock taken here, as a running launcher holds it): refused
+// with exit 2 before anything in it is touched or any process started.
+TEST_F(Cli, ARunFolderInUseIsRefused) {
+  const auto out = dir_ / "out";
+  std::filesystem::create_directories(out);
+  write("out/plant.fflog", "the first run's");
+  const int lock = open((out / "run.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  ASSERT_GE(lock, 0);
+  ASSERT_EQ(flock(lock, LOCK_EX), 0);
+  EXPECT_EQ(run({"run", FLATFLOOR_SOURCE_DIR "/config/scenarios/pitch.toml", "--out", out.string()}),
+            2);
+  EXPECT_EQ(output(), "flatfloor run: " + out.string() + ": another run is using this folder (it holds " +
+                          (out / "run.lock").string() + "); wait for it or choose another --out\n");
+  EXPECT_EQ(tests::read_text(out / "plant.fflog"), "the first run's");
+  EXPECT_FALSE(std::filesystem::exists(out / "launch.txt"));
+  close(lock);
 }
 
 // flatfloor ace --link: the simulated loop's options are refused, and a link that cannot open is

@@ -5,15 +5,21 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <sys/wait.h>
+
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "flatfloor/sim/launcher.hpp"
@@ -125,11 +131,75 @@ TEST(EmulatorConfig, TheScenariosLinkSection) {
 }
 
 TEST(ChooseBus, UdpGetsAFreshPortInterfacesPassThrough) {
-  EXPECT_EQ(choose_bus("vcan0"), "vcan0");
-  EXPECT_EQ(choose_bus("udp:239.255.1.2:5000"), "udp:239.255.1.2:5000");
+  EXPECT_EQ(choose_bus("vcan0").spec, "vcan0");
+  EXPECT_EQ(choose_bus("udp:239.255.1.2:5000").spec, "udp:239.255.1.2:5000");
+  EXPECT_LT(choose_bus("vcan0").hold.fd(), 0);
   const auto bus = choose_bus("udp");
-  EXPECT_THAT(bus, ::testing::StartsWith("udp:239.255.70.70:"));
-  EXPECT_GT(std::stoi(bus.substr(bus.rfind(':') + 1)), 0);
+  EXPECT_THAT(bus.spec, ::testing::StartsWith("udp:239.255.70.70:"));
+  EXPECT_GT(std::stoi(bus.spec.substr(bus.spec.rfind(':') + 1)), 0);
+  EXPECT_GE(bus.hold.fd(), 0);
+}
+
+// Many runs choosing at once, from threads and from another process: while each holds its
+// choice, no two share a port. (Chosen and let go at once, 800 picks from the ~28,000 ephemeral
+// ports repeat one with a probability of 1 - 1e-5: the kernel draws them at random.)
+TEST(ChooseBus, RunsAtTheSameTimeNeverShareABus) {
+  constexpr int threads = 4;
+  constexpr int per_thread = 150;
+  constexpr int in_child = 200;
+  int ports[2];
+  int parent_done[2];
+  ASSERT_EQ(pipe(ports), 0);
+  ASSERT_EQ(pipe(parent_done), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    close(ports[0]);
+    close(parent_done[1]);
+    std::vector<ChosenBus> mine;
+    std::string text;
+    for (int i = 0; i < in_child; ++i) {
+      mine.push_back(choose_bus("udp"));
+      text += mine.back().spec + "\n";
+    }
+    // Held until the parent has chosen all of its own and closed its end.
+    const bool ok = write(ports[1], text.data(), text.size()) == static_cast<ssize_t>(text.size());
+    char wait_for_parent = 0;
+    [[maybe_unused]] const auto n = read(parent_done[0], &wait_for_parent, 1);
+    _exit(ok ? 0 : 1);
+  }
+  close(ports[1]);
+  close(parent_done[0]);
+  std::vector<std::vector<ChosenBus>> chosen(threads);
+  {
+    std::vector<std::thread> pickers;
+    for (int t = 0; t < threads; ++t)
+      pickers.emplace_back([&, t] {
+        for (int i = 0; i < per_thread; ++i) chosen[t].push_back(choose_bus("udp"));
+      });
+    for (auto& p : pickers) p.join();
+  }
+  std::set<std::string> specs;
+  for (const auto& c : chosen)
+    for (const auto& b : c) specs.insert(b.spec);
+  std::string text;
+  char chunk[4096];
+  while (std::count(text.begin(), text.end(), '\n') < in_child) {
+    const ssize_t n = read(ports[0], chunk, sizeof chunk);
+    if (n <= 0) break;
+    text.append(chunk, static_cast<std::size_t>(n));
+  }
+  close(ports[0]);
+  close(parent_done[1]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_EQ(status, 0);
+  std::istringstream lines(text);
+  int from_child = 0;
+  for (std::string line; std::getline(lines, line); ++from_child) specs.insert(line);
+  EXPECT_EQ(from_child, in_child);
+  EXPECT_EQ(specs.size(), static_cast<std::size_t>(threads * per_thread + in_child))
+      << "two runs were handed the same bus";
 }
 
 class RunDir : public tests::TempDirTest {
@@ -140,21 +210,22 @@ class RunDir : public tests::TempDirTest {
 TEST_F(RunDir, CreatedClearedOrRefused) {
   std::ostringstream progress;
   const auto run = dir_ / "out" / "hold";
-  prepare_run_dir(run, progress);
+  { const auto held = prepare_run_dir(run, progress); }
   EXPECT_TRUE(fs::is_directory(run));
   EXPECT_EQ(progress.str(), "");
 
   std::ofstream(run / "plant.fflog") << "x";
   std::ofstream(run / "plant.stderr") << "x";
   fs::create_directories(run / "csv");
-  prepare_run_dir(run, progress);
-  EXPECT_TRUE(fs::is_empty(run));
+  { const auto held = prepare_run_dir(run, progress); }
+  EXPECT_EQ(fs::directory_iterator(run)->path().filename(), fs::path(run_lock_file));
+  EXPECT_EQ(std::distance(fs::directory_iterator(run), fs::directory_iterator()), 1);
   EXPECT_THAT(progress.str(), HasSubstr("clearing " + run.string() + " (the previous run's 3 files)"));
 
   std::ofstream(run / "plant.json") << "{}";
   std::ofstream(run / "notes.md") << "mine";
   try {
-    prepare_run_dir(run, progress);
+    const auto held = prepare_run_dir(run, progress);
     FAIL() << "cleared a folder with a file no run writes";
   } catch (const std::runtime_error& e) {
     EXPECT_THAT(e.what(), HasSubstr("holds notes.md, which no run writes; refusing to clear it"));
@@ -163,7 +234,33 @@ TEST_F(RunDir, CreatedClearedOrRefused) {
   EXPECT_TRUE(fs::exists(run / "plant.json"));
 
   std::ofstream(dir_ / "file") << "x";
-  EXPECT_THROW(prepare_run_dir(dir_ / "file", progress), std::runtime_error);
+  EXPECT_THROW(static_cast<void>(prepare_run_dir(dir_ / "file", progress)), std::runtime_error);
+}
+
+// A folder another run holds is refused before anything in it is touched, and is free again once
+// that run lets go.
+TEST_F(RunDir, ASecondRunOnTheSameFolderIsRefused) {
+  std::ostringstream progress;
+  const auto run = dir_ / "out";
+  std::optional<Held> first = prepare_run_dir(run, progress);
+  std::ofstream(run / "plant.fflog") << "the first run's";
+  try {
+    const auto second = prepare_run_dir(run, progress);
+    FAIL() << "a second run took a folder the first holds";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(run.string() + ": another run is using this folder"));
+  }
+  EXPECT_EQ(tests::read_text(run / "plant.fflog"), "the first run's");
+  first.reset();
+  { const auto second = prepare_run_dir(run, progress); }
+  EXPECT_FALSE(fs::exists(run / "plant.fflog"));
+
+  // Any holder of the lock counts, not only this process's runs.
+  const int other = open((run / run_lock_file).c_str(), O_RDWR | O_CLOEXEC);
+  ASSERT_GE(other, 0);
+  ASSERT_EQ(flock(other, LOCK_EX), 0);
+  EXPECT_THROW(static_cast<void>(prepare_run_dir(run, progress)), std::runtime_error);
+  close(other);
 }
 
 class Processes : public tests::TempDirTest {
@@ -262,6 +359,8 @@ TEST_F(Processes, SigintToTheLauncherIsAnEvent) {
 
 // A follower: checks its serial device, then answers ticks until "end". STANDIN_<NAME>_EXIT
 // makes it exit with that status at its first tick instead; STANDIN_<NAME>_SAY is its last word.
+// STANDIN_<NAME>_STOP=FILE: it writes its pid there and stops itself (SIGSTOP) at once;
+// STANDIN_<NAME>_AFTER_STOP=FILE: it waits until the process of that pid is stopped.
 constexpr const char* follower_script = R"(#!/bin/bash
 name=$(basename "$0" | sed 's/^flatfloor-//; s/link-//')
 while [ $# -gt 0 ]; do
@@ -278,6 +377,17 @@ esac
 rest=${ep#*:}; r=${rest%%:*}; w=${rest#*:}
 eval "code=\${STANDIN_$(echo $name | tr a-z A-Z)_EXIT:-}"
 eval "say=\${STANDIN_$(echo $name | tr a-z A-Z)_SAY:-}"
+eval "stop=\${STANDIN_$(echo $name | tr a-z A-Z)_STOP:-}"
+eval "after=\${STANDIN_$(echo $name | tr a-z A-Z)_AFTER_STOP:-}"
+if [ -n "$stop" ]; then echo $$ > "$stop.new"; mv "$stop.new" "$stop"; kill -STOP $$; fi
+if [ -n "$after" ]; then
+  while :; do
+    if [ -s "$after" ]; then
+      state=$(sed 's/.*) //' /proc/$(cat "$after")/stat | cut -c1); [ "$state" = T ] && break
+    fi
+    sleep 0.01
+  done
+fi
 while read -r line <&$r; do
   case "$line" in
     end) exit 0 ;;
@@ -318,9 +428,11 @@ class StandIns : public tests::TempDirTest {
       install(name, follower_script);
     install("flatfloor-plant", plant_script);
     write("commands.csv", "t,yaw,x,y,z,pitch,roll,mode\n0,0,0,0,0,0,0,1\n");
-    write("vehicle.toml", "");
+    // Checked before anything starts, as every file a scenario names.
+    write("vehicle.toml", tests::read_text(fs::path(FLATFLOOR_SOURCE_DIR) / "config/vehicle.toml"));
     for (const char* v : {"STANDIN_MAINFRAME_EXIT", "STANDIN_MAINFRAME_SAY", "STANDIN_ONBOARD_EXIT",
-                          "STANDIN_ONBOARD_SAY", "STANDIN_PLANT_EXIT", "STANDIN_PLANT_INTERRUPT"})
+                          "STANDIN_ONBOARD_SAY", "STANDIN_PLANT_EXIT", "STANDIN_PLANT_INTERRUPT",
+                          "STANDIN_ONBOARD_STOP", "STANDIN_MAINFRAME_AFTER_STOP"})
       unsetenv(v);
     options_.bin_dir = dir_ / "bin";
     options_.run_dir = dir_ / "run";
@@ -378,6 +490,22 @@ TEST_F(StandIns, AnUnexpectedExitStopsTheRest) {
   EXPECT_THAT(report.summary.failure,
               HasSubstr("mainframe exited with status 1: hand.dat:3: expected 12 digits"));
   EXPECT_FALSE(report.summary.passed());
+}
+
+// TOM-B stopped (SIGSTOP): the mainframe then fails on its lost telemetry, but the blame is TOM-B's.
+TEST_F(StandIns, AStoppedProcessIsNamedNotThePeerThatNoticed) {
+  const auto pid_file = dir_ / "onboard.pid";
+  setenv("STANDIN_ONBOARD_STOP", pid_file.c_str(), 1);
+  setenv("STANDIN_MAINFRAME_AFTER_STOP", pid_file.c_str(), 1);
+  setenv("STANDIN_MAINFRAME_EXIT", "1", 1);
+  setenv("STANDIN_MAINFRAME_SAY", "no telemetry for 3 s: the link is lost", 1);
+  options_.stop_grace = std::chrono::seconds(1);
+  const auto report = run(scenario(""));
+  EXPECT_EQ(report.summary.outcome, Outcome::failed);
+  EXPECT_THAT(report.summary.failure,
+              ::testing::StartsWith("onboard stopped answering: it is stopped (SIGSTOP or a "
+                                    "debugger); then mainframe exited with status 1"));
+  EXPECT_THAT(progress_, HasSubstr("flatfloor: onboard stopped answering"));
 }
 
 TEST_F(StandIns, ACollision) {
