@@ -13,6 +13,7 @@
 #include "flatfloor/mainframe/link_run.hpp"
 #include "flatfloor/mainframe/svx.hpp"
 #include "flatfloor/mainframe/svx_csv.hpp"
+#include "flatfloor/sim/lockstep.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -77,7 +78,10 @@ std::chrono::nanoseconds parse_duration(const std::string& text) {
 }
 
 std::atomic<bool> terminate_requested{false};
-extern "C" void on_terminate(int) { terminate_requested = true; }
+extern "C" void on_terminate(int) {
+  terminate_requested = true;
+  flatfloor::sim::request_stop();  // in lockstep a stopped plant never ticks again
+}
 
 // No SA_RESTART: the signal should end a wait, and every wait in the run loop retries on EINTR.
 void stop_on_signals() {

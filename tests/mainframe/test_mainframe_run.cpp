@@ -459,7 +459,9 @@ TEST_F(MainframeRun, AHardwareFailureFromTomBIsLoggedReportedAndExits4) {
   ASSERT_EQ(mainframe.wait(), 4) << mainframe.err();
   EXPECT_TRUE(stopped);
   EXPECT_THAT(mainframe.err(), HasSubstr("TOM-B reports a hardware failure (FLAG -1, -99 telemetry) "
-                                         "in its major cycle 7, hold cause 5 (hardware failure)"));
+                                         "at t = "));
+  EXPECT_THAT(mainframe.err(), HasSubstr(" s of the run (its major cycle 7), hold cause 5 (hardware "
+                                         "failure)"));
   const auto telemetry = stream("mainframe.telemetry");
   ASSERT_EQ(telemetry.size(), 1u);
   EXPECT_EQ(telemetry[0].values[6], -1.0);

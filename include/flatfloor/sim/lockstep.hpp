@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdint>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -46,12 +47,25 @@ std::string format_tick(const Tick& tick);
 std::pair<std::uint64_t, Counts> parse_done(const std::string& line);
 std::string format_done(std::uint64_t cycle, const Counts& own);
 
+// A stop asked for by a signal: SIGTERM or SIGINT, and the launcher's death, which reaches each
+// process it started as SIGTERM (PR_SET_PDEATHSIG). Every lockstep wait of the process then ends
+// within stop_slice, throwing Stopped: a stopped peer never answers, so waiting out a timeout
+// would keep an orphan alive for it. request_stop is async-signal-safe (for a signal handler).
+void request_stop() noexcept;
+bool stop_requested() noexcept;
+inline constexpr std::chrono::milliseconds stop_slice{100};
+struct Stopped : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// Throws Stopped, saying it happened `while` doing something, once a stop was asked for.
+void throw_if_stopped(const std::string& while_doing);
+
 // Reads whole lines from a file descriptor without blocking longer than asked.
 class LineReader {
  public:
   explicit LineReader(int fd) : fd_(fd) {}
   // The next line (without '\n') once one is complete; throws std::runtime_error on EOF or when
-  // `timeout` passes first (the peer died or hung).
+  // `timeout` passes first (the peer died or hung), Stopped on a stop.
   std::string read_line(std::chrono::milliseconds timeout);
   // A complete line if one is ready now, else empty; throws on EOF.
   bool try_read_line(std::string& line);

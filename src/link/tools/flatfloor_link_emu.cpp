@@ -39,7 +39,10 @@ using Clock = EmulatorClock;
 constexpr std::chrono::seconds lockstep_input_timeout{10};
 
 volatile std::sig_atomic_t stop_requested = 0;
-void request_stop(int) { stop_requested = 1; }
+void request_stop(int) {
+  stop_requested = 1;
+  flatfloor::sim::request_stop();  // in lockstep a stopped plant never ticks again
+}
 
 // One side of the relay: its device, the units it sends into the emulator, when to retry it.
 struct Side {
@@ -151,6 +154,7 @@ void take_in(Side& side, Channel& channel, std::uint64_t expected, const std::st
     }
     read_into(side, channel, now, expected - side.taken_in);
     if (side.taken_in >= expected || !side.port.up()) continue;
+    flatfloor::sim::throw_if_stopped(fmt::format("waiting for cycle {}'s bytes from the {} side", cycle, side.name));
     const auto left = std::chrono::ceil<std::chrono::milliseconds>(
         give_up - std::chrono::steady_clock::now());
     if (left.count() <= 0) {
@@ -158,7 +162,7 @@ void take_in(Side& side, Channel& channel, std::uint64_t expected, const std::st
           "lockstep cycle {}: only {} of the {} bytes {} reported came from the {} side in {} s",
           cycle, side.taken_in, expected, key, side.name, lockstep_input_timeout.count()));
     }
-    side.port.wait_readable(static_cast<int>(left.count()));
+    side.port.wait_readable(static_cast<int>(std::min(left, flatfloor::sim::stop_slice).count()));
   }
 }
 

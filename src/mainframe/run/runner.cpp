@@ -118,6 +118,7 @@ class Runner {
       }
       link_.read(tick.time.count(), target - link_.rx_bytes());
       if (link_.rx_bytes() >= target) return;
+      sim::throw_if_stopped(fmt::format("waiting for tick {}'s input", tick.cycle));
       const auto left = std::chrono::ceil<std::chrono::milliseconds>(
           give_up - std::chrono::steady_clock::now());
       if (left.count() <= 0) {
@@ -127,7 +128,7 @@ class Runner {
             tick.cycle, link_.rx_bytes(), target, options_.lockstep_input, link_.device(),
             lockstep_input_timeout.count()));
       }
-      link_.wait_readable(left);
+      link_.wait_readable(std::min(left, std::chrono::milliseconds(sim::stop_slice)));
     }
   }
 
@@ -154,11 +155,13 @@ class Runner {
       return telemetry.flag == link::ExecutiveFlag::hardware_failure;
     });
     if (failure != received.end()) {
+      // The run's time, as the launcher's summary gives it; TOM-B's cycle count is its own (in
+      // real time it counts from the board's boot).
       return finish(RunResult::hardware_failure,
-                    fmt::format("TOM-B reports a hardware failure (FLAG -1, -99 telemetry) in its "
-                                "major cycle {}, hold cause {} ({})",
-                                failure->major_cycle, static_cast<int>(failure->hold),
-                                to_string(failure->hold)),
+                    fmt::format("TOM-B reports a hardware failure (FLAG -1, -99 telemetry) at "
+                                "t = {:.1f} s of the run (its major cycle {}), hold cause {} ({})",
+                                std::chrono::duration<double>(t).count(), failure->major_cycle,
+                                static_cast<int>(failure->hold), to_string(failure->hold)),
                     true, log_t);
     }
     const bool due = options_.duration && t >= *options_.duration;

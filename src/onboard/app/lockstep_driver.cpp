@@ -13,6 +13,7 @@ void LockstepSerial::poll(FrameSink& sink) {
   const auto give_up = std::chrono::steady_clock::now() + timeout_;
   serial_.poll(sink);
   while (serial_.bytes_read() < expected) {
+    sim::throw_if_stopped("waiting for the link's bytes");
     if (std::chrono::steady_clock::now() >= give_up)
       throw std::runtime_error("lockstep: the link brought " + std::to_string(serial_.bytes_read()) +
                                " bytes, the peer wrote " + std::to_string(expected) + ", after " +

@@ -32,7 +32,10 @@ namespace sim = flatfloor::sim;
 
 std::atomic<bool> terminate_requested{false};
 
-extern "C" void on_terminate(int) { terminate_requested = true; }
+extern "C" void on_terminate(int) {
+  terminate_requested = true;
+  sim::request_stop();  // in lockstep a stopped plant never ticks again
+}
 
 struct Options {
   std::string config;

@@ -32,7 +32,11 @@ constexpr auto poll_slice = 20ms;
 constexpr auto realtime_slice = 2ms;
 
 std::atomic<bool> stop_requested{false};
-extern "C" void on_stop(int) { stop_requested = true; }
+// Also ends the lockstep waits: in one the plant would otherwise wait out a stopped follower.
+extern "C" void on_stop(int) {
+  stop_requested = true;
+  sim::request_stop();
+}
 
 struct Failure : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -63,6 +67,9 @@ void wait_for_done(PlantRun& run, sim::Leader& leader, std::size_t i, std::uint6
       throw Failure(fmt::format("follower {}, tick {}: {}", name, cycle, e.what()));
     }
     run.serve(run.now_ns());
+    if (stop_requested)
+      throw Failure(fmt::format("stopped (SIGTERM or SIGINT) while waiting for follower {}'s answer "
+                                "to tick {}", name, cycle));
     if (Clock::now() > give_up)
       throw Failure(fmt::format("follower {} did not answer tick {} within {} s", name, cycle,
                                 follower_timeout.count()));
@@ -76,6 +83,9 @@ void wait_for_host_frames(PlantRun& run, std::uint64_t want, const std::string& 
   while (run.host_frames() < want) {
     run.serve(run.now_ns());
     if (run.host_frames() >= want) break;
+    if (stop_requested)
+      throw Failure(fmt::format("stopped (SIGTERM or SIGINT) at tick {} while waiting for {}'s CAN "
+                                "frames", cycle, key));
     if (Clock::now() > give_up)
       throw Failure(fmt::format("tick {}: {} = {} CAN frames sent, but the bus brought {} within "
                                 "{} s",

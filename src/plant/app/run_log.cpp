@@ -79,11 +79,34 @@ void RunLog::navigation(std::int64_t t, const NavigationReading& r) {
   writer_->write(navigation_, t, v);
 }
 
+RunLog::~RunLog() {
+  try {
+    write_instant();
+  } catch (const std::exception&) {
+    // The writer's own destructor reports what it cannot write; flush() has said it before.
+  }
+}
+
 void RunLog::frame(std::int64_t t, const can::Frame& f) {
   if (!writer_) return;
-  const double flags = (f.extended ? 1.0 : 0.0) + (f.remote ? 2.0 : 0.0) + (f.error ? 4.0 : 0.0);
-  const std::array<double, 3> v = {double(f.id), double(f.dlc), flags};
-  writer_->write(can_, t, v, std::span<const std::uint8_t>(f.data.data(), std::min<std::size_t>(f.dlc, can::max_dlc)));
+  if (!instant_.empty() && t != instant_ns_) write_instant();
+  instant_ns_ = t;
+  instant_.push_back(f);
+}
+
+void RunLog::write_instant() {
+  if (!writer_) return;
+  // Stable: a sender's frames of one id keep their order.
+  std::stable_sort(instant_.begin(), instant_.end(), [](const can::Frame& a, const can::Frame& b) {
+    return can::raw_id(a) < can::raw_id(b);
+  });
+  for (const auto& f : instant_) {
+    const double flags = (f.extended ? 1.0 : 0.0) + (f.remote ? 2.0 : 0.0) + (f.error ? 4.0 : 0.0);
+    const std::array<double, 3> v = {double(f.id), double(f.dlc), flags};
+    writer_->write(can_, instant_ns_, v,
+                   std::span<const std::uint8_t>(f.data.data(), std::min<std::size_t>(f.dlc, can::max_dlc)));
+  }
+  instant_.clear();
 }
 
 void RunLog::event(std::int64_t t, EventCode code, double value) {
@@ -93,6 +116,7 @@ void RunLog::event(std::int64_t t, EventCode code, double value) {
 }
 
 void RunLog::flush() {
+  write_instant();
   if (writer_) writer_->flush();
 }
 

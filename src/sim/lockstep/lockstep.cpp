@@ -3,6 +3,7 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cerrno>
 #include <cstring>
@@ -11,6 +12,8 @@
 
 namespace flatfloor::sim {
 namespace {
+
+volatile std::sig_atomic_t stop_asked = 0;
 
 // A descriptor number as written on a command line: digits only, no sign, no overflow.
 int parse_fd(const std::string& text, const std::string& option, const std::string& whole) {
@@ -110,6 +113,15 @@ std::string format_done(std::uint64_t cycle, const Counts& own) {
   return out;
 }
 
+void request_stop() noexcept { stop_asked = 1; }
+
+bool stop_requested() noexcept { return stop_asked != 0; }
+
+void throw_if_stopped(const std::string& while_doing) {
+  if (stop_requested())
+    throw Stopped("stopped (SIGTERM or SIGINT, or the launcher died) while " + while_doing);
+}
+
 bool LineReader::take_line(std::string& line) {
   const auto nl = buffer_.find('\n');
   if (nl == std::string::npos) return false;
@@ -147,13 +159,15 @@ std::string LineReader::read_line(std::chrono::milliseconds timeout) {
   std::string line;
   const auto give_up = std::chrono::steady_clock::now() + timeout;
   while (!take_line(line)) {
+    throw_if_stopped("waiting on the lockstep pipe");
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
         give_up - std::chrono::steady_clock::now());
     if (left.count() <= 0)
       throw std::runtime_error("lockstep: no answer from the peer within " +
                                std::to_string(timeout.count()) + " ms");
     pollfd p{fd_, POLLIN, 0};
-    const int r = ::poll(&p, 1, static_cast<int>(left.count()));
+    // In slices: a stop's signal may come between the check above and the poll.
+    const int r = ::poll(&p, 1, static_cast<int>(std::min(left, stop_slice).count()));
     if (r < 0 && errno != EINTR) throw std::runtime_error(std::string("lockstep: poll: ") + std::strerror(errno));
     if (r > 0) fill();
   }

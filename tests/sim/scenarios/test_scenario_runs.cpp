@@ -2,10 +2,19 @@
 // summary JSON holds the figures the issue asks for (docs/scenarios.md).
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -17,6 +26,7 @@ namespace {
 
 using testing::expect_all_passed;
 using testing::run_flatfloor;
+using namespace std::chrono_literals;
 
 class Scenarios : public tests::TempDirTest {
  protected:
@@ -170,7 +180,100 @@ TEST_F(Scenarios, LockstepIsDeterministic) {
   const auto second = run_flatfloor("pitch", dir_ / "b");
   for (const char* key : {"firings", "propellant_used_kg", "tracking", "final_error"})
     EXPECT_EQ(first.summary[key], second.summary[key]) << key;
+  // The logs too, byte for byte: the bus's frames of one instant reach the plant in an order the
+  // scheduler chooses, and are logged in id order.
+  int compared = 0;
+  for (const auto& e : std::filesystem::directory_iterator(first.out / "csv")) {
+    const auto name = e.path().filename();
+    EXPECT_TRUE(tests::read_text(e.path()) == tests::read_text(second.out / "csv" / name))
+        << name << " differs between two runs";
+    ++compared;
+  }
+  EXPECT_GE(compared, 10);
+  EXPECT_TRUE(std::filesystem::exists(first.out / "csv" / "can.csv"));
 }
+
+// The launcher SIGKILLed mid-run, with one of its processes stopped (SIGSTOP) so that the others
+// are caught waiting on it in lockstep: every one of them exits, the stopped one once continued.
+// None waits out a lockstep timeout (30 s or more) for a peer that will never answer.
+class Orphans : public Scenarios, public ::testing::WithParamInterface<const char*> {};
+
+std::vector<pid_t> children_of(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
+  return {std::istream_iterator<pid_t>(in), std::istream_iterator<pid_t>()};
+}
+
+std::string name_of(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/comm");
+  std::string name;
+  std::getline(in, name);
+  return name;
+}
+
+TEST_P(Orphans, KillingTheLauncherLeavesNoProcessRunning) {
+  // Orphans are handed to this process, which can then wait for them.
+  ASSERT_EQ(prctl(PR_SET_CHILD_SUBREAPER, 1), 0);
+  std::vector<std::string> args = {testing::launcher, "run",
+                                   FLATFLOOR_SOURCE_DIR "/config/scenarios/hold.toml", "--out",
+                                   (dir_ / "run").string(), "--no-plots"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, (dir_ / "launcher.txt").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t launcher = -1;
+  ASSERT_EQ(posix_spawn(&launcher, argv[0], &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+
+  // The plant, the mainframe, the emulator and the on-board executive, each its program.
+  // /proc's comm: the program's name cut to 15 characters.
+  const std::string held = (std::string("flatfloor-") + GetParam()).substr(0, 15);
+  const auto give_up = std::chrono::steady_clock::now() + 60s;
+  std::vector<pid_t> children;
+  pid_t stopped = -1;
+  while (stopped < 0 && std::chrono::steady_clock::now() < give_up) {
+    children = children_of(launcher);
+    std::vector<std::string> names;
+    for (const pid_t c : children) names.push_back(name_of(c));
+    const auto it = std::find(names.begin(), names.end(), held);
+    const bool all_started = children.size() == 4 &&
+                             std::all_of(names.begin(), names.end(), [](const std::string& n) {
+                               return n.rfind("flatfloor-", 0) == 0;
+                             });
+    if (all_started && it != names.end()) {
+      stopped = children[static_cast<std::size_t>(it - names.begin())];
+      ASSERT_EQ(kill(stopped, SIGSTOP), 0);
+    } else {
+      std::this_thread::sleep_for(10ms);  // polling a condition
+    }
+  }
+  ASSERT_GT(stopped, 0) << "the run's four processes never appeared";
+  ASSERT_EQ(kill(launcher, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(launcher, &status, 0), launcher);
+
+  // Reaped (they are ours now) or, if not yet, still there: a bound, not a timing.
+  const auto wait_gone = [](pid_t pid, std::chrono::seconds bound) {
+    const auto end = std::chrono::steady_clock::now() + bound;
+    while (std::chrono::steady_clock::now() < end) {
+      if (waitpid(pid, nullptr, WNOHANG) == pid) return true;
+      std::this_thread::sleep_for(10ms);
+    }
+    return false;
+  };
+  for (const pid_t c : children)
+    if (c != stopped) EXPECT_TRUE(wait_gone(c, 20s)) << name_of(c) << " outlived the launcher";
+  ASSERT_EQ(kill(stopped, SIGCONT), 0);
+  EXPECT_TRUE(wait_gone(stopped, 20s)) << held << " outlived the launcher once continued";
+  for (const pid_t c : children) kill(c, SIGKILL);  // none, unless a check above failed
+  for (const pid_t c : children) waitpid(c, nullptr, WNOHANG);
+  prctl(PR_SET_CHILD_SUBREAPER, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(HeldProcess, Orphans, ::testing::Values("plant", "mainframe"));
 
 }  // namespace
 }  // namespace flatfloor::sim
