@@ -1,54 +1,14 @@
 // One major cycle must not allocate (the mainframe runs it every 0.1 s). Counted by interposing
-// glibc's malloc family in this test program only, which catches operator new and Eigen's own
-// aligned_malloc alike; under a sanitizer, which owns malloc, the test is skipped.
+// glibc's malloc family in this test program only (count_malloc.hpp); under a sanitizer, which
+// owns malloc, the test is skipped.
 
 #include "flatfloor/mainframe/omm.hpp"
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstddef>
+#include "count_malloc.hpp"
 
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define FLATFLOOR_UNDER_ASAN 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-#define FLATFLOOR_UNDER_ASAN 1
-#endif
-
-#if defined(__GLIBC__) && !defined(FLATFLOOR_UNDER_ASAN)
-#define FLATFLOOR_COUNT_MALLOC 1
-#endif
-
-namespace {
-std::atomic<long> allocations{0};
-}
-
-#ifdef FLATFLOOR_COUNT_MALLOC
-// glibc's manual ("Replacing malloc"): malloc, free, calloc and realloc are replaced together.
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-
-void* malloc(std::size_t size) {
-  ++allocations;
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  ++allocations;
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t size) {
-  ++allocations;
-  return __libc_realloc(p, size);
-}
-void free(void* p) { __libc_free(p); }
-}
-#endif
+using flatfloor::tests::allocations;
 
 namespace flatfloor::mainframe {
 namespace {

@@ -5,7 +5,7 @@ foreach(part thrusters motors decision update executive periodic_loop)
 endforeach()
 flatfloor_test(test_onboard_config SOURCES test_onboard_config.cpp
                DEPS flatfloor_onboard GTest::gmock LABELS unit)
-# Counting allocations replaces the global operator new, which the sanitizers own.
+# Counting allocations interposes malloc, which the sanitizers own.
 if(NOT FLATFLOOR_SANITIZE)
   flatfloor_test(test_onboard_allocation SOURCES test_onboard_allocation.cpp
                  DEPS flatfloor_onboard LABELS unit)

@@ -1,13 +1,12 @@
 // The major cycle allocates nothing once the executive is built: this program counts every
-// operator new (replaced for the whole test binary) around a run of cycles.
+// malloc (interposed for the whole test binary: operator new and Eigen's aligned allocations both
+// come through it) around a run of cycles.
 #include <gtest/gtest.h>
 
-#include "count_new.hpp"
+#include "count_malloc.hpp"
 
-#include <atomic>
 #include <cstdlib>
 #include <limits>
-#include <new>
 
 #include "fakes.hpp"
 #include "flatfloor/onboard/executive.hpp"
@@ -19,6 +18,9 @@ namespace flatfloor::onboard {
 namespace {
 
 TEST(MajorCycle, AllocatesNothingAfterConstruction) {
+#ifndef FLATFLOOR_COUNT_MALLOC
+  GTEST_SKIP() << "allocation counting needs glibc without a sanitizer";
+#endif
   testing::FakeVehicle vehicle;
   vehicle.journal.reserve(1000);  // the fake's own log: its short names need no heap either
   auto config = testing::simple_vehicle();
@@ -32,6 +34,13 @@ TEST(MajorCycle, AllocatesNothingAfterConstruction) {
   Command bad = command;
   bad.y = std::numeric_limits<double>::quiet_NaN();
 
+  {
+    // The counter sees an allocation that is not operator new's (Eigen's aligned_malloc is one).
+    const long at_start = allocations.load();
+    void* volatile p = std::malloc(16);  // volatile: not elided with its free
+    std::free(p);
+    ASSERT_GT(allocations.load(), at_start) << "malloc is not counted";
+  }
   const long before = allocations.load();
   for (int k = 0; k < 50; ++k) {
     vehicle.navigation.fix.x = 0.001 * k;

@@ -25,6 +25,7 @@ constexpr double time_tolerance = 1e-6;  // s
 constexpr const char* state_stream = "plant.state";
 constexpr const char* command_stream = "mainframe.command";
 constexpr const char* telemetry_stream = "mainframe.telemetry";
+constexpr const char* taken_stream = "onboard.command";
 constexpr const char* counters_stream = "plant.counters";
 // XMIT's hardware-failure telemetry (ch. 4.3): FLAG -1 with -99 in every word.
 constexpr double failure_flag = -1.0;
@@ -91,32 +92,23 @@ double wrap(double angle) {
   return std::abs(w);
 }
 
-// The command TOM-B executes at each time: the latest mainframe command that has crossed the
-// link, i.e. sent at least `delay` earlier and not during an outage (the link carries nothing
-// then). Before the first arrives, the first: TOM-B starts where the first command puts it.
+// The command TOM-B executes at each time: the latest it took (onboard.command, logged as each
+// major cycle takes it). That is after the link's delay, the uplink's bit time (10 kbit/s, about
+// 20 ms a frame) and the wait for the executive's next cycle, and never a command the link lost in
+// an outage: the mainframe's send time plus the delay would judge TOM-B against a command it did
+// not have yet. Before the first, the first: TOM-B starts where the first command puts it.
 class CommandInForce {
  public:
-  CommandInForce(const Series& commands, const LinkSection& link) {
-    for (std::size_t i = 0; i < commands.size(); ++i) {
-      const double sent = commands.t[i];
-      const bool cut = std::any_of(link.outages.begin(), link.outages.end(), [&](const Outage& o) {
-        return sent >= o.start && sent < o.end;
-      });
-      if (cut) continue;
-      arrival_.push_back(sent + link.delay);
-      values_.push_back(commands.values[i]);
-    }
-  }
-  bool empty() const { return values_.empty(); }
+  explicit CommandInForce(const Series& taken) : taken_(taken) {}
+  bool empty() const { return taken_.size() == 0; }
   // `t` never decreases between calls.
   const std::vector<double>& at(double t) {
-    while (next_ + 1 < arrival_.size() && arrival_[next_ + 1] <= t) ++next_;
-    return values_[next_];
+    while (next_ + 1 < taken_.size() && taken_.t[next_ + 1] <= t) ++next_;
+    return taken_.values[next_];
   }
 
  private:
-  std::vector<double> arrival_;
-  std::vector<std::vector<double>> values_;
+  const Series& taken_;
   std::size_t next_ = 0;
 };
 
@@ -130,11 +122,11 @@ bool within(const Errors& e, const PassCriteria& c) {
          (!c.settle_yaw || e.yaw <= *c.settle_yaw);
 }
 
-void compute_errors(const Scenario& scenario, const Series& state, const Series& commands,
+void compute_errors(const Scenario& scenario, const Series& state, const Series& taken,
                     Summary& s) {
-  CommandInForce command(commands, scenario.link);
+  CommandInForce command(taken);
   if (command.empty()) {
-    s.notes.push_back("every command was sent during an outage: no errors computed");
+    s.notes.push_back("TOM-B took no command (onboard.command is empty): no errors computed");
     return;
   }
   std::vector<ErrorSample> errors;
@@ -374,7 +366,9 @@ Summary summarize(const Scenario& scenario, const RunRecord& run) {
     compute_jump(scenario, *state, s);
   }
   if (commands) s.command_samples = commands->size();
-  if (state && commands && commands->size() > 0) compute_errors(scenario, *state, *commands, s);
+  const auto taken =
+      read_series(run.onboard_log, taken_stream, {"x", "y", "yaw", "pitch"}, origin, s.notes);
+  if (state && taken && commands && commands->size() > 0) compute_errors(scenario, *state, *taken, s);
 
   if (const auto counters =
           read_series(run.plant_log, counters_stream, {"loaded", "on"}, origin, s.notes))

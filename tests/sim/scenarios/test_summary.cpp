@@ -1,12 +1,13 @@
 // The run summary from logs written here with log::Writer, against figures worked by hand: the
-// error is the true state against the command TOM-B executes (the mainframe's, delayed by the
-// link), the settling time is the start of the last in-band stretch, and each criterion passes
+// error is the true state against the command TOM-B executes (the one it took last, from its own
+// log), the settling time is the start of the last in-band stretch, and each criterion passes
 // or fails on the documented figure.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -74,6 +75,7 @@ class Summaries : public tests::TempDirTest {
     run_.outcome = Outcome::complete;
     run_.plant_log = dir_ / "plant.fflog";
     run_.mainframe_log = dir_ / "mainframe.fflog";
+    run_.onboard_log = dir_ / "onboard.fflog";
     run_.plant_summary = dir_ / "plant.json";
     run_.wall_seconds = 2.0;
     scenario_.name = "synthetic";
@@ -91,9 +93,26 @@ class Summaries : public tests::TempDirTest {
     for (const auto& c : fired) w.write(count, ns(c.t), std::vector<double>{c.loaded, c.on});
   }
 
-  // Commands (t, x, yaw) and telemetry flags (t, flag); every command pitched `pitch`.
+  // Commands (t, x, yaw) and telemetry flags (t, flag); every command pitched `pitch`. TOM-B's
+  // log takes each at `taken_at_` if given, else as a link would bring it: `delay` after it was
+  // sent, unless sent during an outage.
   void write_mainframe(const std::vector<std::array<double, 3>>& commands,
                        const std::vector<std::array<double, 2>>& flags = {}, double pitch = 0.0) {
+    {
+      log::Writer w(run_.onboard_log.string(), "test");
+      const auto taken = w.declare({"onboard.command", {{"mode", ""}, {"yaw", ""}, {"x", ""},
+                                                        {"y", ""}, {"z", ""}, {"pitch", ""},
+                                                        {"roll", ""}}});
+      for (std::size_t i = 0; i < commands.size(); ++i) {
+        const auto& [t, x, yaw] = commands[i];
+        const auto& cuts = scenario_.link.outages;
+        if (std::any_of(cuts.begin(), cuts.end(),
+                        [&](const Outage& o) { return t >= o.start && t < o.end; }))
+          continue;
+        const double at = taken_at_.empty() ? t + scenario_.link.delay : taken_at_[i];
+        w.write(taken, ns(at), std::vector<double>{1, yaw, x, 0, 0, pitch, 0});
+      }
+    }
     log::Writer w(run_.mainframe_log.string(), "test");
     const auto command = w.declare({"mainframe.command", {{"yaw", "rad"}, {"x", "m"}, {"y", "m"},
                                                           {"z", "m"}, {"pitch", "rad"},
@@ -123,6 +142,7 @@ class Summaries : public tests::TempDirTest {
 
   Scenario scenario_;
   RunRecord run_;
+  std::vector<double> taken_at_;
 };
 
 TEST_F(Summaries, HandWorkedFigures) {
@@ -166,12 +186,14 @@ TEST_F(Summaries, RealTimeLogsAreTakenFromTheRunsStart) {
   EXPECT_NEAR(*s.settling_time, 2.5, 1e-9);
 }
 
-TEST_F(Summaries, WithoutTheDelayTheStepWouldCountAsAnError) {
+// The command counts from when TOM-B took it (its log), not from when the mainframe sent it plus
+// the link's delay: the uplink's bit time and the executive's next cycle come on top.
+TEST_F(Summaries, ACommandCountsFromWhenTomBTookIt) {
+  taken_at_ = {0.0, 6.0};
   write_hand_worked_run();
   scenario_.pass.settle_position = 0.005;
-  scenario_.link.delay = 0.0;
-  // The second command is then in force at 6.0, where the base is still 5 cm short.
-  const auto s = summarize(scenario_, run_);
+  // Taken at 6.0, where the base is still 5 cm short, although sent + delay is 6.5.
+  auto s = summarize(scenario_, run_);
   EXPECT_DOUBLE_EQ(*s.settling_time, 6.5);
 }
 
@@ -254,9 +276,10 @@ TEST_F(Summaries, TrackingFromALaterTime) {
 
 TEST_F(Summaries, TheOutageHoldsBackCommandsAndMeasuresTheJump) {
   write_plant(states, counters);
-  // Sent at 5.5, inside the cut: lost. The one sent at 6.0 arrives at 6.5 as before.
-  write_mainframe({{0.0, 0.05, 0.1}, {5.5, 0.2, 0.1}, {6.0, 0.10, 0.1}});
+  // Sent at 5.5, inside the cut: lost, so TOM-B never took it. The one sent at 6.0 arrives at 6.5
+  // as before.
   scenario_.link.outages = {{5.0, 6.0}};
+  write_mainframe({{0.0, 0.05, 0.1}, {5.5, 0.2, 0.1}, {6.0, 0.10, 0.1}});
   scenario_.pass.settle_position = 0.005;
   scenario_.pass.no_jump = 0.04;
   const auto s = summarize(scenario_, run_);
