@@ -264,8 +264,10 @@ TEST_P(Orphans, KillingTheLauncherLeavesNoProcessRunning) {
     }
     return false;
   };
-  for (const pid_t c : children)
-    if (c != stopped) EXPECT_TRUE(wait_gone(c, 20s)) << name_of(c) << " outlived the launcher";
+  for (const pid_t c : children) {
+    if (c == stopped) continue;
+    EXPECT_TRUE(wait_gone(c, 20s)) << name_of(c) << " outlived the launcher";
+  }
   ASSERT_EQ(kill(stopped, SIGCONT), 0);
   EXPECT_TRUE(wait_gone(stopped, 20s)) << held << " outlived the launcher once continued";
   for (const pid_t c : children) kill(c, SIGKILL);  // none, unless a check above failed
