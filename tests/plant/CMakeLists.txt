@@ -16,3 +16,7 @@ flatfloor_test(test_plant_process SOURCES test_plant_process.cpp
                DEPS flatfloor_drivers flatfloor_can_udp flatfloor_lockstep flatfloor_log
                     flatfloor_plant_settings nlohmann_json::nlohmann_json GTest::gmock LABELS unit)
 add_dependencies(test_plant_process flatfloor-plant)
+# The plant's run log (a private header of the plant's program): the frames of one instant in id order.
+flatfloor_test(test_plant_run_log SOURCES test_plant_run_log.cpp DEPS flatfloor_plant_process
+               LABELS unit)
+target_include_directories(test_plant_run_log PRIVATE ${PROJECT_SOURCE_DIR}/src/plant/app)
