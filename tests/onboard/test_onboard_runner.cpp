@@ -8,7 +8,10 @@
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <sys/ioctl.h>
+#include <sys/resource.h>
 
+#include <csignal>
+#include <filesystem>
 #include <array>
 #include <deque>
 #include <future>
@@ -19,6 +22,8 @@
 
 #include "../link/support.hpp"
 #include "fakes.hpp"
+#include "flatfloor/log/log.hpp"
+#include "flatfloor/onboard/device_log.hpp"
 #include "flatfloor/can/loopback.hpp"
 #include "flatfloor/link/serial_framing.hpp"
 #include "flatfloor/link/session.hpp"
@@ -152,7 +157,8 @@ class OnboardRunner : public ::testing::Test {
   void start() {
     transport_ = std::make_unique<SerialTransport>(link::SerialConfig{pty_.slave_name()}, 10ms);
     result_ = std::async(std::launch::async, [this] {
-      return run_onboard(RunContext{vehicle_, link_, *transport_, fake_.devices, clock_,
+      return run_onboard(RunContext{vehicle_, link_, *transport_,
+                                    driven_ != nullptr ? *driven_ : fake_.devices, clock_,
                                     &terminate_, log_, cycle_start_, recorder_});
     });
   }
@@ -194,6 +200,7 @@ class OnboardRunner : public ::testing::Test {
   std::ostringstream log_;
   CycleStart* cycle_start_ = nullptr;
   CommandRecorder* recorder_ = nullptr;
+  Devices* driven_ = nullptr;  // instead of the fakes, e.g. the device log over them
   std::unique_ptr<SerialTransport> transport_;
   std::future<RunResult> result_;
 };
@@ -396,6 +403,64 @@ TEST_F(OnboardRunner, TerminationGoesHomeAndExitsZero) {
   EXPECT_EQ(result, RunResult::terminated);
   EXPECT_EQ(exit_status(result), 0);
   EXPECT_EQ(fake_.journal, safe_outputs);
+}
+
+// Lowers this process's file size limit to what a file has now, as a full disk would stop it:
+// the next write to it fails with EFBIG (SIGXFSZ ignored meanwhile). Restored on destruction.
+class FullDisk {
+ public:
+  explicit FullDisk(const std::filesystem::path& file) {
+    ::getrlimit(RLIMIT_FSIZE, &saved_);
+    previous_ = std::signal(SIGXFSZ, SIG_IGN);
+    const rlimit full{static_cast<rlim_t>(std::filesystem::file_size(file)), saved_.rlim_max};
+    ::setrlimit(RLIMIT_FSIZE, &full);
+  }
+  ~FullDisk() {
+    ::setrlimit(RLIMIT_FSIZE, &saved_);
+    std::signal(SIGXFSZ, previous_);
+  }
+  FullDisk(const FullDisk&) = delete;
+  FullDisk& operator=(const FullDisk&) = delete;
+
+ private:
+  rlimit saved_{};
+  void (*previous_)(int) = SIG_DFL;
+};
+
+// The device log's disk fills mid-run, thrusters firing: its flush at the next cycle's start
+// throws, and the exception leaves run_onboard (flatfloor-onboard: exit_runtime_failure) only
+// after GOHOME reached the actuators, not left to the nodes' SYNC watchdog.
+TEST_F(OnboardRunner, AnExceptionMidRunMakesEveryActuatorSafeFirst) {
+  const auto dir = std::filesystem::temp_directory_path() / "flatfloor-onboard-full-disk";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    log::Writer writer((dir / "onboard.fflog").string(), "flatfloor-onboard");
+    DeviceLog device_log(writer, fake_.devices, nullptr, clock_, std::chrono::seconds(1));
+    driven_ = &device_log.devices();
+    cycle_start_ = &device_log;
+    hello();
+    mainframe_.send(position_x(0.15));
+    cycle();
+    ASSERT_NE(fake_.counters.remaining, JetBuffer{});
+    fake_.dacs.written = DacCounts{100, -100, 7};  // so that only GOHOME's zeros can clear them
+    {
+      const FullDisk full(dir / "onboard.fflog");
+      tick();
+      ASSERT_EQ(result_.wait_for(patience), std::future_status::ready) << "still running";
+      EXPECT_THROW(result_.get(), std::runtime_error);
+    }
+    EXPECT_EQ(fake_.journal, safe_outputs);
+    EXPECT_EQ(fake_.counters.remaining, JetBuffer{});
+    EXPECT_EQ(fake_.dacs.written, DacCounts{});
+    EXPECT_THAT(log_.str(), HasSubstr("a runtime failure; every thruster off, DACs at zero"));
+  }
+  std::filesystem::remove_all(dir);
+  // Its own exit status: 2 is a bad command line, 0 and 3-5 the results of run_onboard.
+  for (const auto result : {RunResult::stopped, RunResult::terminated, RunResult::aborted,
+                            RunResult::hardware_failure, RunResult::refused})
+    EXPECT_NE(exit_runtime_failure, exit_status(result));
+  EXPECT_NE(exit_runtime_failure, 2);
 }
 
 link::LinkConfig other_ul() {

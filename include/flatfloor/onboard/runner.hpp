@@ -31,6 +31,9 @@ enum class RunResult {
 // The process exit status of each result: 0 stopped or terminated, 3 aborted, 4 hardware
 // failure, 5 refused (2 is left for bad command lines and configs).
 int exit_status(RunResult result);
+// The exit status when run_onboard ends by an exception (the device log's disk full, the link or
+// the lockstep failing): the actuators were made safe first.
+inline constexpr int exit_runtime_failure = 6;
 const char* to_string(RunResult result);
 
 // The values both the vehicle data and the link must agree on (UL, UA, the major cycle): the
@@ -79,8 +82,10 @@ struct RunContext {
   CommandRecorder* commands = nullptr;
 };
 
-// Runs until stop, abort, hardware failure, refusal or termination. The executive is built before
-// the first deadline; the cycle itself allocates nothing.
+// Runs until stop, abort, hardware failure, refusal or termination, or until an exception escapes
+// (rethrown). Every way out makes the actuators safe first (GOHOME: all off, DACs at zero) and
+// says so on `log`. The executive is built before the first deadline; the cycle itself allocates
+// nothing.
 RunResult run_onboard(const RunContext& context);
 
 }  // namespace flatfloor::onboard

@@ -69,14 +69,18 @@ void DeviceLog::log_counts(const JetBuffer& counts) {
   writer_.write(counters_id_, now(), as_doubles(counts));
 }
 
+// The outputs reach the device before they are logged: a log that cannot be written (a full disk)
+// throws, and must not keep a command, least of all GOHOME's, from the actuators.
 DeviceStatus DeviceLog::Counters::load(const JetBuffer& counts) {
+  const auto status = log_.inner_.counters.load(counts);
   log_.log_counts(counts);
-  return log_.inner_.counters.load(counts);
+  return status;
 }
 
 DeviceStatus DeviceLog::Counters::all_off() {
+  const auto status = log_.inner_.counters.all_off();
   log_.log_counts(JetBuffer{});
-  return log_.inner_.counters.all_off();
+  return status;
 }
 
 DeviceStatus DeviceLog::Counters::read_back(JetBuffer& remaining) {
@@ -84,8 +88,9 @@ DeviceStatus DeviceLog::Counters::read_back(JetBuffer& remaining) {
 }
 
 DeviceStatus DeviceLog::Dacs::set(const DacCounts& counts) {
+  const auto status = log_.inner_.dacs.set(counts);
   log_.writer_.write(log_.dacs_id_, log_.now(), as_doubles(counts));
-  return log_.inner_.dacs.set(counts);
+  return status;
 }
 
 DeviceStatus DeviceLog::Dacs::read_back(DacCounts& counts) { return log_.inner_.dacs.read_back(counts); }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <variant>
 
 #include <fmt/format.h>
@@ -135,6 +136,42 @@ link::Telemetry downlink_telemetry(const Telemetry& telemetry, std::uint64_t ove
   return t;
 }
 
+namespace {
+
+// GOHOME on every way out of the major-cycle loop, a result or an exception (a full disk under the
+// device log, a link or lockstep failure): the actuators are made safe before anything else
+// happens, not left to the nodes' SYNC watchdog. A device that cannot be reached then is reported,
+// and the run's own result or exception goes on.
+class GoHomeOnExit {
+ public:
+  GoHomeOnExit(Devices& devices, std::ostream& log) : devices_(devices), log_(log) {}
+  GoHomeOnExit(const GoHomeOnExit&) = delete;
+  GoHomeOnExit& operator=(const GoHomeOnExit&) = delete;
+  ~GoHomeOnExit() {
+    // Executive::go_home's two commands, each tried whatever the other did.
+    std::string failed;
+    const auto attempt = [&](const auto& command) {
+      try {
+        command();
+      } catch (const std::exception& e) {
+        failed += std::string("; ") + e.what();
+      }
+    };
+    attempt([&] { devices_.counters.all_off(); });
+    attempt([&] { devices_.dacs.set(DacCounts{}); });
+    log_ << "flatfloor-onboard: " << why_ << "; every thruster off, DACs at zero" << failed
+         << std::endl;
+  }
+  void ended(RunResult result) { why_ = to_string(result); }
+
+ private:
+  Devices& devices_;
+  std::ostream& log_;
+  const char* why_ = "a runtime failure";
+};
+
+}  // namespace
+
 RunResult run_onboard(const RunContext& c) {
   Executive executive(c.vehicle);
   link::Session session(onboard_hello(c.link));
@@ -144,10 +181,9 @@ RunResult run_onboard(const RunContext& c) {
   // ISO-TP's flow control is served right after each send (hello and telemetry are multi-frame
   // PDUs), for at most half a major cycle.
   const auto flush_budget = std::chrono::duration_cast<std::chrono::milliseconds>(period / 2);
+  GoHomeOnExit safe(c.devices, c.log);
   const auto finish = [&](RunResult result) {
-    Executive::go_home(c.devices);
-    c.log << "flatfloor-onboard: " << to_string(result) << "; every thruster off, DACs at zero"
-          << std::endl;
+    safe.ended(result);
     return result;
   };
 
