@@ -160,9 +160,20 @@ double orbit_rate_from_altitude(double altitude_km, const OrbitConstants& orbit)
   return std::sqrt(orbit.gm / (r * r * r));
 }
 
+double orbit_rate_as_listed(double altitude_km, const OrbitConstants& orbit) {
+  const auto real4 = [](double literal) { return static_cast<double>(static_cast<float>(literal)); };
+  // The listing's units: ALT and R in 10^3 km, GM in 10^9 km^3/s^2, the 0.001 back to rad/s.
+  const double alt = altitude_km * real4(0.001);
+  const double r = real4(orbit.earth_radius * 1e-3) + alt;
+  const double r3 = r * r * r;
+  return std::sqrt(real4(orbit.gm * 1e-3) / r3) * real4(0.001);
+}
+
 double orbit_rate(const MainframeConfig& config) {
-  return config.orbit_rate ? *config.orbit_rate
-                           : orbit_rate_from_altitude(config.model.altitude, config.orbit);
+  if (config.orbit_rate) return *config.orbit_rate;
+  return config.integrator == Integrator::report
+             ? orbit_rate_as_listed(config.model.altitude, config.orbit)
+             : orbit_rate_from_altitude(config.model.altitude, config.orbit);
 }
 
 namespace {

@@ -83,6 +83,18 @@ TEST(OrbitRate, AngfreFormulaAtTheReportsAltitude) {
   EXPECT_NEAR(mf::orbit_rate_from_altitude(200.0, {398.86e3, 6378.0}), 0.001183776, 5e-10);
 }
 
+// ANGFRE's constants are REAL*4 literals (docs/omm-svx.md): the report integrator takes the rate
+// the 1984 code computed, bit for bit, the exact one the double formula's.
+TEST(OrbitRate, TheReportIntegratorTakesTheListingsSinglePrecisionConstants) {
+  mf::MainframeConfig c;
+  c.integrator = mf::Integrator::report;
+  EXPECT_EQ(mf::orbit_rate(c), 0.0011859386175920282);
+  EXPECT_EQ(mf::orbit_rate_as_listed(200.0, c.orbit), 0.0011859386175920282);
+  c.integrator = mf::Integrator::exact;
+  EXPECT_EQ(mf::orbit_rate(c), mf::orbit_rate_from_altitude(200.0, c.orbit));
+  EXPECT_NE(mf::orbit_rate(c), 0.0011859386175920282);
+}
+
 TEST(OrbitRate, OverrideReplacesTheComputedRate) {
   mf::MainframeConfig c;
   EXPECT_DOUBLE_EQ(mf::orbit_rate(c), mf::orbit_rate_from_altitude(200.0, c.orbit));

@@ -68,10 +68,15 @@ struct MainframeConfig {
 // Every config problem: the message names the file, the line or key, and what was expected.
 using ConfigError = config::ConfigError;
 
-// Orbit rate from altitude as ANGFRE computes it, rad/s.
+// Orbit rate from altitude by ANGFRE's formula, in double, rad/s.
 double orbit_rate_from_altitude(double altitude_km, const OrbitConstants& orbit);
+// The same as the listing evaluates it (lines 184-189): ALT, R3 and W are REAL*8, but the
+// constants 0.001, 6.370 (R) and 398.86 (GM) are REAL*4 literals, each widened from single
+// precision. At 200 km: 0.0011859386175920282, 6.3e-11 above the double value.
+double orbit_rate_as_listed(double altitude_km, const OrbitConstants& orbit);
 
-// The rate the model uses: the override if given, else ANGFRE's.
+// The rate the model uses: the override if given, else ANGFRE's: as listed for
+// Integrator::report (so that it reproduces the 1984 code), in double for Integrator::exact.
 double orbit_rate(const MainframeConfig& config);
 
 // The project's own format (TOML, documented in config/mainframe.toml). Every key is required
