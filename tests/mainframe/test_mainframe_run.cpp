@@ -333,6 +333,30 @@ const Command kA{std::numbers::pi / 6, 0.05, 0.0, 0.0, 0.0, 0.0, CommandMode::po
 const Command kB{-0.25, -1.5, 2.0, 0.1, 0.2, -3.0, CommandMode::position};
 const Command kC{3.0, 12.5, -6.0, -0.3, -0.3, 1.0, CommandMode::position};
 
+// A script shorter than the run: the mainframe says so (and fails), instead of a Stop that the
+// other processes would report in their own, misleading words.
+TEST_F(MainframeRun, AHandScriptShorterThanTheDurationEndsTheRunSayingSo) {
+  const auto hand = write("hand.dat", "100000000000\n000000000000\n");
+  FakeTomB tom(pty_, link_);
+  tom.send_hello();
+  Child mainframe(run_args({"--config", config_file_, "--hand", hand.string(), "--duration", "60"}),
+                  dir_);
+  std::size_t commands = 0;
+  bool stopped = false;
+  while (auto r = tom.next()) {
+    if (const Command* c = command_in(*r)) {
+      tom.send(at(*c, static_cast<std::uint32_t>(++commands)));
+    } else {
+      stopped = is_stop(*r);
+      break;
+    }
+  }
+  EXPECT_EQ(mainframe.wait(), 1) << mainframe.err();
+  EXPECT_TRUE(stopped) << "TOM-B is still told to stop";
+  EXPECT_EQ(commands, 3u);  // the initial state's row and one per word
+  EXPECT_THAT(mainframe.err(), HasSubstr("the hand script ended at t = 0.3 s, before the run's 60 s"));
+}
+
 TEST_F(MainframeRun, AHandScriptFliesSimulatesCommandsOnePerCycleThenStops) {
   const auto hand = write("hand.dat",
                           "100000000000\n100000000000\n000000000010\n000000001000\n"

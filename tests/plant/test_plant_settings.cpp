@@ -103,6 +103,19 @@ TEST_F(PlantSettingsFiles, AnOutOfRangeValueNamesFileLineKeyAndExpectation) {
               AllOf(HasSubstr("gyro.scale"), HasSubstr("other than 0")));
 }
 
+// The nodes count in whole nanoseconds: a tick the clock cannot hold is refused at the config
+// check, naming the file and key, not later by a process that names neither.
+TEST_F(PlantSettingsFiles, ACounterTickOfNoWholeNanosecondsIsRefusedNamingFileAndKey) {
+  const int line = line_of("counter_tick = 1e-4");
+  for (const char* tick : {"1e-12", "1.5e-9", "0.2"}) {
+    EXPECT_THAT(error("counter_tick = 1e-4", std::string("counter_tick = ") + tick),
+                AllOf(HasSubstr("plant.toml:" + std::to_string(line)), HasSubstr("vehicle.counter_tick"),
+                      HasSubstr("a whole number of ns")))
+        << tick;
+  }
+  EXPECT_EQ(error("counter_tick = 1e-4", "counter_tick = 2e-9"), "(no error)");
+}
+
 TEST_F(PlantSettingsFiles, WrongTypesUnknownAndMissingKeysAreNamed) {
   EXPECT_THAT(error("enabled = true ", "enabled = 1 "),
               AllOf(HasSubstr("propellant.enabled"), HasSubstr("expected true or false")));

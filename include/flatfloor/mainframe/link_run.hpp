@@ -80,6 +80,7 @@ enum class RunResult {
   hardware_failure,  // TOM-B's FLAG -1 (the -99 telemetry)
   refused,           // TOM-B's hello disagrees
   no_hello,          // the run ended before TOM-B's hello came
+  script_ended,      // the hand script ended before the duration: Stop sent
 };
 
 struct RunReport {

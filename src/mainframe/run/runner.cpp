@@ -197,7 +197,16 @@ class Runner {
                     log_t);
     }
     const auto step = flight_.next(t);
-    if (!step) return finish(RunResult::completed, "the hand script is flown", true, log_t);
+    if (!step) {
+      // A run given a duration must last it: one that stops early would otherwise be blamed on
+      // whichever process noticed first.
+      if (options_.duration)
+        return finish(RunResult::script_ended,
+                      fmt::format("the hand script ended at t = {} s, before the run's {} s",
+                                  seconds(t), seconds(*options_.duration)),
+                      true, log_t);
+      return finish(RunResult::completed, "the hand script is flown", true, log_t);
+    }
     sent(link_.send(step->command, log_t, write_timeout()));
     ++report_.commands;
     log_.command(log_t, step->command);
@@ -258,7 +267,8 @@ int exit_status(RunResult result) {
     case RunResult::terminated: return 0;
     case RunResult::hardware_failure: return 4;
     case RunResult::refused: return 5;
-    case RunResult::no_hello: return 1;
+    case RunResult::no_hello:
+    case RunResult::script_ended: return 1;
   }
   return 1;
 }

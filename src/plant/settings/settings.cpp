@@ -27,7 +27,11 @@ bool integer_in(double v, double low, double high) {
 
 const Check mass_property{"a number > 0 and <= 1e6", [](double v) { return v > 0.0 && v <= 1e6; }};
 const Check lever_arm{"a length in m, > 0 and <= 10", [](double v) { return v > 0.0 && v <= 10.0; }};
-const Check counter_tick{"a tick in s, > 0 and <= 0.1", [](double v) { return v > 0.0 && v <= 0.1; }};
+// The nodes count in whole nanoseconds of the simulation's clock (docs/plant.md): 1e-12 s would be
+// a tick of 0 ns. 1e-3 ns: a typed decimal is not exactly a whole number of ns as a double.
+const Check counter_tick{"a tick in s, a whole number of ns from 1e-9 to 0.1", [](double v) {
+  return v >= 1e-9 && v <= 0.1 && std::abs(v * 1e9 - std::round(v * 1e9)) <= 1e-3;
+}};
 const Check steps{"an integer from 1 to 100", [](double v) { return integer_in(v, 1, 100); }};
 const Check specific_impulse{"a specific impulse in s, > 0 and <= 1000",
                              [](double v) { return v > 0.0 && v <= 1000.0; }};

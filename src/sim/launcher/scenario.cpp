@@ -359,6 +359,7 @@ const char* to_string(Expect expect) {
 std::string calibrated_vehicle(const fs::path& vehicle, const fs::path& fragment) {
   toml::table merged = config::parse_toml_file(vehicle);
   const toml::table patch = config::parse_toml_file(fragment);
+  std::size_t keys = 0;
   for (const auto& [name, node] : patch) {
     const auto* table = node.as_table();
     if (table == nullptr)
@@ -379,8 +380,14 @@ std::string calibrated_vehicle(const fs::path& vehicle, const fs::path& fragment
                                       config::type_name(*old), vehicle.string(),
                                       config::type_name(value)));
       target->insert_or_assign(key.str(), value);
+      ++keys;
     }
   }
+  // An empty file (or empty tables) would fly the uncalibrated vehicle under a calibrated name.
+  if (keys == 0)
+    throw ConfigError(fmt::format("{}: sets no key of {}: expected a calibration fragment such as "
+                                  "flatfloor-calib --fragment writes ([initom] snrc, snrb)",
+                                  fragment.string(), vehicle.string()));
   std::ostringstream out;
   out << fmt::format("# {} with the calibration of {} (written by `flatfloor run`)\n\n",
                      vehicle.string(), fragment.string())

@@ -315,6 +315,8 @@ TEST_F(ScenarioErrors, CalibrationFragments) {
               HasSubstr(cal + ":2: initom.snrc: expected a array as in"));
   EXPECT_THAT(error("[motors]\nx = 1\n"), HasSubstr(cal + ":1: [motors] is not a table of"));
   EXPECT_THAT(error("snrc = 1\n"), HasSubstr(cal + ":1: 'snrc': expected a table"));
+  for (const std::string empty : {"", "# nothing\n", "[initom]\n"})
+    EXPECT_THAT(error(empty), HasSubstr(cal + ": sets no key of " + vehicle.string())) << empty;
 
   // Checked as the scenario loads.
   write("cal.toml", "[initom]\nsnrx = 1\n");
