@@ -33,4 +33,4 @@ flatfloor_library(flatfloor_calib_sim
   DEPS flatfloor_calib flatfloor_plant_dynamics flatfloor_plant_sensors)
 target_link_libraries(flatfloor_calib_sim PRIVATE fmt::fmt)
 
-flatfloor_executable(flatfloor-calib SOURCES main.cpp DEPS flatfloor_calib CLI11::CLI11 fmt::fmt)
+flatfloor_executable(flatfloor-calib SOURCES main.cpp DEPS flatfloor_calib flatfloor_log CLI11::CLI11 fmt::fmt)

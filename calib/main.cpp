@@ -11,6 +11,9 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "flatfloor/cli.hpp"
+#include "flatfloor/log/output.hpp"
 #include <fmt/format.h>
 
 #include "flatfloor/calib/fit.hpp"
@@ -106,7 +109,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2, 10000));
   app.add_option("--threads", options.threads, "threads for Ceres")->check(CLI::Range(1, 64));
   app.add_flag("-q,--quiet", quiet, "no progress line");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = flatfloor::parse_command_line(app, argc, argv)) return *status;
   options.loss = loss == "huber"    ? calib::Loss::huber
                  : loss == "cauchy" ? calib::Loss::cauchy
                                     : calib::Loss::none;
@@ -163,5 +166,5 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "flatfloor-calib: {}\n", e.what());
     return 1;
   }
-  return 0;
+  return flatfloor::log::finish_stdout(0, "flatfloor-calib");
 }

@@ -1,25 +1,15 @@
 #include "flatfloor/calib/output.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <stdexcept>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "flatfloor/log/output.hpp"
+
 namespace flatfloor::calib {
 namespace {
-
-std::ofstream open_for_writing(const std::filesystem::path& file) {
-  std::ofstream out(file);
-  if (!out) throw std::runtime_error(fmt::format("{}: cannot be written", file.string()));
-  return out;
-}
-
-void close(std::ofstream& out, const std::filesystem::path& file) {
-  out.close();
-  if (!out) throw std::runtime_error(fmt::format("{}: write failed", file.string()));
-}
 
 nlohmann::json number(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
@@ -94,9 +84,7 @@ void write_result_json(const FitResult& r, const std::vector<std::string>& input
         {"loss_scale", o.loss_scale},
         {"jackknife", o.jackknife}}},
   };
-  auto stream = open_for_writing(file);
-  stream << out.dump(2) << '\n';
-  close(stream, file);
+  log::write_output(file, [&](std::ostream& stream) { stream << out.dump(2) << '\n'; });
 }
 
 void write_fragment(const FitResult& r, const std::optional<onboard::VehicleConfig>& base,
@@ -123,7 +111,7 @@ void write_fragment(const FitResult& r, const std::optional<onboard::VehicleConf
     snrb[c] = base->snrb[c];
     kept.push_back(fmt::format("{} (the vehicle config's)", channel_name(c)));
   }
-  auto out = open_for_writing(file);
+  log::write_output(file, [&](std::ostream& out) {
   out << "# flatfloor-calib: the sensors' scale and offset for INITOM "
          "(value = raw * SNRC + SNRB).\n"
          "# Load it over the vehicle file: flatfloor-onboard --config config/vehicle.toml "
@@ -137,7 +125,7 @@ void write_fragment(const FitResult& r, const std::optional<onboard::VehicleConf
                      snrc[0], snrc[1], snrc[2]);
   out << fmt::format("snrb = [{:.17g}, {:.17g}, {:.17g}]  # rad/s, m/s^2, m/s^2\n", snrb[0],
                      snrb[1], snrb[2]);
-  close(out, file);
+  });
 }
 
 void write_plot_data(const FitResult& r, const std::filesystem::path& dir) {
@@ -148,12 +136,9 @@ void write_plot_data(const FitResult& r, const std::filesystem::path& dir) {
         fmt::format("{}: cannot create the folder: {}", dir.string(), ec.message()));
 
   const auto write = [&](const std::string& name, const auto& body) {
-    const auto file = dir / name;
-    auto out = open_for_writing(file);
-    body(out);
-    close(out, file);
+    log::write_output(dir / name, body);
   };
-  write("parameters.csv", [&](std::ofstream& out) {
+  write("parameters.csv", [&](std::ostream& out) {
     out << "name,unit,value,sigma,fitted\n";
     for (std::size_t i = 0; i < parameter_count; ++i) {
       const auto& e = r.estimates[i];
@@ -162,7 +147,7 @@ void write_plot_data(const FitResult& r, const std::filesystem::path& dir) {
           << (e.fitted ? 1 : 0) << '\n';
     }
   });
-  write("runs.csv", [&](std::ofstream& out) {
+  write("runs.csv", [&](std::ostream& out) {
     out << "index,name,kind,used,heading\n";
     for (std::size_t k = 0; k < r.runs.size(); ++k) {
       const auto& run = r.runs[k];
@@ -170,7 +155,7 @@ void write_plot_data(const FitResult& r, const std::filesystem::path& dir) {
           << ',' << text(run.used ? run.heading : NAN) << '\n';
     }
   });
-  write("segments.csv", [&](std::ofstream& out) {
+  write("segments.csv", [&](std::ostream& out) {
     out << "index,kind,begin,end\n";
     for (std::size_t k = 0; k < r.runs.size(); ++k)
       for (const auto& s : r.runs[k].segments)
@@ -180,7 +165,7 @@ void write_plot_data(const FitResult& r, const std::filesystem::path& dir) {
   for (std::size_t k = 0; k < r.runs.size(); ++k) {
     const auto& run = r.runs[k];
     if (!run.used) continue;
-    write(fmt::format("run_{}_bins.csv", k + 1), [&](std::ofstream& out) {
+    write(fmt::format("run_{}_bins.csv", k + 1), [&](std::ostream& out) {
       out << "begin,end,kind";
       for (std::size_t c = 0; c < channel_count; ++c) {
         const auto name = channel_name(c);
@@ -195,7 +180,7 @@ void write_plot_data(const FitResult& r, const std::filesystem::path& dir) {
         out << '\n';
       }
     });
-    write(fmt::format("run_{}_fixes.csv", k + 1), [&](std::ofstream& out) {
+    write(fmt::format("run_{}_fixes.csv", k + 1), [&](std::ostream& out) {
       out << "t,heading,heading_model,along,along_model\n";
       for (const auto& f : run.fixes)
         out << text(f.t) << ',' << text(f.heading) << ',' << text(f.heading_model) << ','

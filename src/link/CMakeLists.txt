@@ -21,6 +21,7 @@ flatfloor_library(flatfloor_link
 # the vehicle as well (Debian's compiled fmt and toml++ are for the build host only).
 target_link_libraries(flatfloor_link PRIVATE fmt::fmt-header-only flatfloor_config)
 
-flatfloor_executable(flatfloor-link SOURCES tools/flatfloor_link.cpp DEPS flatfloor_link CLI11::CLI11)
+flatfloor_executable(flatfloor-link SOURCES tools/flatfloor_link.cpp DEPS flatfloor_link flatfloor_log
+  CLI11::CLI11)
 flatfloor_executable(flatfloor-link-emu SOURCES tools/flatfloor_link_emu.cpp
-  DEPS flatfloor_link flatfloor_lockstep CLI11::CLI11 fmt::fmt-header-only)
+  DEPS flatfloor_link flatfloor_lockstep flatfloor_log CLI11::CLI11 fmt::fmt-header-only)

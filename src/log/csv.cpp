@@ -1,10 +1,7 @@
 // `flatfloor log csv`: the log's streams as one CSV each, for spreadsheets, the calibration and
 // tools/plot_run.py.
 
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <iterator>
 #include <memory>
@@ -14,23 +11,15 @@
 #include <fmt/format.h>
 
 #include "flatfloor/log/log.hpp"
+#include "flatfloor/log/output.hpp"
 
 namespace flatfloor::log {
 namespace {
 
-struct FileCloser {
-  void operator()(std::FILE* file) const { std::fclose(file); }
-};
-
 // One stream's CSV: lines are formatted into `text` and written in large pieces.
 class CsvFile {
  public:
-  CsvFile(std::string path, const StreamSpec& spec) : path_(std::move(path)), has_bytes_(spec.bytes) {
-    file_.reset(std::fopen(path_.c_str(), "w"));
-    if (!file_) {
-      const int error = errno;
-      throw std::runtime_error(fmt::format("csv {}: cannot create: {}", path_, std::strerror(error)));
-    }
+  CsvFile(const std::string& path, const StreamSpec& spec) : file_(path), has_bytes_(spec.bytes) {
     auto out = std::back_inserter(text_);
     fmt::format_to(out, "t [s]");
     for (const Column& column : spec.columns) {
@@ -71,34 +60,26 @@ class CsvFile {
 
   void close() {
     write_out();
-    std::FILE* file = file_.release();
-    if (std::fclose(file) != 0) {
-      const int error = errno;
-      throw std::runtime_error(fmt::format("csv {}: cannot write: {}", path_, std::strerror(error)));
-    }
+    file_.commit();
   }
 
-  const std::string& path() const { return path_; }
+  const std::string& path() const { return file_.name(); }
 
  private:
   void write_out() {
-    if (std::fwrite(text_.data(), 1, text_.size(), file_.get()) != text_.size()) {
-      const int error = errno;
-      throw std::runtime_error(fmt::format("csv {}: cannot write: {}", path_, std::strerror(error)));
-    }
+    file_.write({text_.data(), text_.size()});
     text_.clear();
   }
 
-  std::string path_;
+  OutputFile file_;
   bool has_bytes_;
-  std::unique_ptr<std::FILE, FileCloser> file_;
   fmt::memory_buffer text_;
 };
 
 }  // namespace
 
 std::vector<std::string> write_csvs(const std::string& log_path, const std::string& dir,
-                                    std::string& warning) {
+                                    std::string& warning, bool* damaged) {
   Reader reader(log_path);
   std::error_code error;
   std::filesystem::create_directories(dir, error);
@@ -129,6 +110,7 @@ std::vector<std::string> write_csvs(const std::string& log_path, const std::stri
     written.push_back(file->path());
   }
   warning = reader.stop_reason();
+  if (damaged != nullptr) *damaged = reader.damaged();
   return written;
 }
 

@@ -119,7 +119,8 @@ std::size_t Reader::fill(std::size_t need) {
   return end_ - begin_;
 }
 
-bool Reader::stop(std::string why) {
+bool Reader::stop(std::string why, bool torn_tail) {
+  torn_tail_ = torn_tail;
   stop_offset_ = offset_;
   stop_record_ = records_ + 1;
   stop_reason_ = fmt::format(
@@ -144,7 +145,8 @@ bool Reader::next(Sample& sample) {
     }
     if (have < format::record_header_bytes)
       return stop(fmt::format("the file ends {} bytes into the record's {}-byte header: torn last record",
-                              have, format::record_header_bytes));
+                              have, format::record_header_bytes),
+                  true);
     const std::uint8_t* head = buffer_.data() + begin_;
     const std::size_t body_bytes = format::load32(head);
     const std::uint16_t type = format::load16(head + 4);
@@ -156,7 +158,8 @@ bool Reader::next(Sample& sample) {
     if (const std::size_t got = fill(record); got < record)
       return stop(fmt::format("the record is {} bytes long (body {}), the file ends {} bytes into it: torn "
                               "last record (or a damaged length)",
-                              record, body_bytes, got));
+                              record, body_bytes, got),
+                  true);
     const std::uint8_t* in = buffer_.data() + begin_;
     const std::uint32_t stored = format::load32(in + record - format::crc_bytes);
     const std::uint32_t computed = link::crc32c({in, record - format::crc_bytes});

@@ -10,7 +10,7 @@ flatfloor_library(flatfloor_mainframe
     hand_controller.cpp
     omm.cpp
     omm_math.cpp
-  DEPS flatfloor_config flatfloor_types Eigen3::Eigen)
+  DEPS flatfloor_config flatfloor_log flatfloor_types Eigen3::Eigen)
 target_link_libraries(flatfloor_mainframe PRIVATE fmt::fmt)
 # OMM's report integrator must round after every operation as the FORTRAN did (docs/omm-svx.md).
 set_source_files_properties(omm.cpp omm_math.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

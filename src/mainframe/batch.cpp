@@ -1,6 +1,7 @@
 #include "flatfloor/mainframe/batch.hpp"
 
 #include "csv_output.hpp"
+#include "flatfloor/log/output.hpp"
 #include "flatfloor/mainframe/omm.hpp"
 #include "flatfloor/mainframe/svx.hpp"
 
@@ -30,7 +31,7 @@ std::vector<SimulationRow> simulate(const MainframeConfig& config,
 }
 
 void write_simulation_csv(const std::filesystem::path& file, std::span<const SimulationRow> rows) {
-  write_atomically(file, [&](std::ostream& out) {
+  log::write_output(file, [&](std::ostream& out) {
     CsvWriter csv(out);
     csv.header({"t", "x", "y", "z", "vx", "vy", "vz", "lx", "ly", "lz", "q1", "q2", "q3", "q4",
                 "m", "cmd_yaw", "cmd_x", "cmd_y", "cmd_z", "cmd_pitch", "cmd_roll", "cmd_mode"});

@@ -2,8 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <stdexcept>
-#include <system_error>
 
 namespace flatfloor::mainframe {
 
@@ -38,27 +36,6 @@ void CsvWriter::command(const Command& cmd) {
 void CsvWriter::end_row() {
   out_ << '\n';
   row_started_ = false;
-}
-
-void write_atomically(const std::filesystem::path& file,
-                      const std::function<void(std::ostream&)>& write) {
-  auto partial = file;
-  partial += ".partial";
-  const auto fail = [&](const std::string& why) {
-    std::error_code ignored;
-    std::filesystem::remove(partial, ignored);
-    throw std::runtime_error(fmt::format("{}: {}", file.string(), why));
-  };
-  {
-    std::ofstream out(partial, std::ios::trunc);
-    if (!out) fail("cannot open for writing");
-    write(out);
-    out.flush();
-    if (!out) fail("write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(partial, file, ec);
-  if (ec) fail("cannot replace: " + ec.message());
 }
 
 }  // namespace flatfloor::mainframe

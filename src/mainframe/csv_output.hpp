@@ -4,10 +4,8 @@
 
 #include "flatfloor/command.hpp"
 
-#include <filesystem>
-#include <fstream>
-#include <functional>
 #include <initializer_list>
+#include <ostream>
 #include <string_view>
 
 namespace flatfloor::mainframe {
@@ -27,10 +25,5 @@ class CsvWriter {
   std::ostream& out_;
   bool row_started_ = false;
 };
-
-// Writes through a temporary file that replaces `file` only when complete, so a failed run never
-// leaves half a file; throws std::runtime_error naming the file if it cannot be written.
-void write_atomically(const std::filesystem::path& file,
-                      const std::function<void(std::ostream&)>& write);
 
 }  // namespace flatfloor::mainframe

@@ -8,6 +8,7 @@
 //       [--lockstep NAME:IN_FD:OUT_FD --lockstep-input KEY]
 
 #include "flatfloor/link/config.hpp"
+#include "flatfloor/log/output.hpp"
 #include "flatfloor/mainframe/batch.hpp"
 #include "flatfloor/mainframe/command_sequence.hpp"
 #include "flatfloor/mainframe/link_run.hpp"
@@ -15,6 +16,8 @@
 #include "flatfloor/mainframe/svx_csv.hpp"
 
 #include <CLI/CLI.hpp>
+
+#include "flatfloor/cli.hpp"
 #include <fmt/format.h>
 
 #include <atomic>
@@ -162,24 +165,26 @@ struct RunArguments {
   }
 };
 
+// On stdout, or on stderr when the CSV itself goes to stdout ("-").
 void print_summary(const mf::MainframeConfig& config, const std::vector<mf::SimulationRow>& rows,
                    const std::string& csv) {
+  std::FILE* out = csv == "-" ? stderr : stdout;
   const auto& last = rows.back();
   const auto& p = last.state.position;
   const auto& q = last.state.quaternion;
   const double rotation = 2.0 * std::acos(std::min(1.0, std::abs(q[3])));
-  fmt::print("flatfloor-mainframe simulate: {} major cycles ({:.1f} s), integrator {}, N = {}, "
+  fmt::print(out, "flatfloor-mainframe simulate: {} major cycles ({:.1f} s), integrator {}, N = {}, "
              "orbit rate {:.9f} rad/s\n",
              rows.size() - 1, last.t,
              config.integrator == mf::Integrator::report ? "report" : "exact",
              config.model.minor_steps, mf::orbit_rate(config));
-  fmt::print("  final position (LVF) x {:.6f} y {:.6f} z {:.6f} m, attitude {:.6f} rad from start\n",
+  fmt::print(out, "  final position (LVF) x {:.6f} y {:.6f} z {:.6f} m, attitude {:.6f} rad from start\n",
              p.x(), p.y(), p.z(), rotation);
-  fmt::print("  final command: yaw {:.4f} rad, X {:.4f} m, Y {:.4f} m, Z {:.4f} m, pitch {:.4f} "
+  fmt::print(out, "  final command: yaw {:.4f} rad, X {:.4f} m, Y {:.4f} m, Z {:.4f} m, pitch {:.4f} "
              "rad, roll {:.4f} rad, mode {}\n",
              last.command.yaw, last.command.x, last.command.y, last.command.z,
              last.command.pitch, last.command.roll, static_cast<int>(last.command.mode));
-  fmt::print("  wrote {} rows to {}\n", rows.size(), csv);
+  fmt::print(out, "  wrote {} rows to {}\n", rows.size(), csv);
 }
 
 }  // namespace
@@ -214,11 +219,13 @@ int main(int argc, char** argv) {
       "run", "the mainframe on the link: hello, one command per major cycle, telemetry in, Stop");
   run_arguments.add_to(*run);
 
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = flatfloor::parse_command_line(app, argc, argv)) return *status;
 
+  int status = 0;
   try {
-    if (run->parsed()) return run_arguments.execute();
-    if (simulate->parsed()) {
+    if (run->parsed()) {
+      status = run_arguments.execute();
+    } else if (simulate->parsed()) {
       auto config = sim_source.load();
       if (!integrator.empty()) config.integrator = mf::integrator_from_name(integrator, "--integrator");
       if (orbit_rate_option->count() > 0)
@@ -236,12 +243,12 @@ int main(int argc, char** argv) {
       commands.reserve(states.size());
       for (const auto& s : states) commands.push_back(transform(s, mode));
       mf::write_command_csv(commands_file, commands);
-      fmt::print("flatfloor-mainframe svx: {} state vectors -> {}\n", states.size(),
-                 commands_file);
+      fmt::print(commands_file == "-" ? stderr : stdout,
+                 "flatfloor-mainframe svx: {} state vectors -> {}\n", states.size(), commands_file);
     }
   } catch (const std::exception& e) {
     fmt::print(stderr, "flatfloor-mainframe: {}\n", e.what());
-    return 1;
+    status = 1;
   }
-  return 0;
+  return flatfloor::log::finish_stdout(status, "flatfloor-mainframe");
 }

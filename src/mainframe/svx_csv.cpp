@@ -2,8 +2,10 @@
 
 #include "csv_input.hpp"
 #include "csv_output.hpp"
+#include "flatfloor/log/output.hpp"
 
 #include <array>
+#include <cmath>
 #include <fstream>
 #include <stdexcept>
 #include <string_view>
@@ -13,6 +15,7 @@
 namespace flatfloor::mainframe {
 namespace {
 
+constexpr double max_quaternion_error = 1e-3;
 constexpr std::string_view kStateHeader = "s1,s2,s3,s4,s5,s6,s7,s8,s9,s10,s11,s12,s13,s14";
 
 class StateParser {
@@ -39,6 +42,13 @@ class StateParser {
     for (std::size_t k = 0; k < s.size(); ++k) {
       s[k] = parse_field(fields[k], line_number, k + 1);
     }
+    // SVX takes the attitude from q = S(10..13) as it comes (OMM never normalises it, and keeps
+    // it within rounding of 1): a zero q would give yaw 0 and a huge one nonsense, without a word.
+    const double norm = std::hypot(std::hypot(s[9], s[10]), std::hypot(s[11], s[12]));
+    if (!(std::abs(norm - 1.0) <= max_quaternion_error))
+      fail(line_number, fmt::format("the quaternion s10..s13 has norm {:g}; expected a unit "
+                                    "quaternion (norm within {:g} of 1)",
+                                    norm, max_quaternion_error));
     return StateVector::from_array(s);
   }
 
@@ -83,7 +93,7 @@ void write_command_csv(std::ostream& out, const std::vector<Command>& commands) 
 }
 
 void write_command_csv(const std::filesystem::path& file, const std::vector<Command>& commands) {
-  write_atomically(file, [&](std::ostream& out) { write_command_csv(out, commands); });
+  log::write_output(file, [&](std::ostream& out) { write_command_csv(out, commands); });
 }
 
 }  // namespace flatfloor::mainframe

@@ -981,6 +981,11 @@ TEST_F(CalibFiles, TheCommandLineSaysWhatIsWrong) {
             1);
   EXPECT_THAT(tests::read_text(dir_ / "out.txt"), HasSubstr("bad.csv:1: missing column 'gyro'"));
   EXPECT_FALSE(std::filesystem::exists(dir_ / "r.json"));
+  // A bad command line is 2, as in every program (CLI11's own code for a missing file is 105).
+  EXPECT_EQ(run_cli(fmt::format("{} -o {}", (dir_ / "no-such.log").string(), result),
+                    dir_ / "out.txt"),
+            2);
+  EXPECT_THAT(tests::read_text(dir_ / "out.txt"), HasSubstr("no-such.log"));
 }
 
 }  // namespace

@@ -65,4 +65,18 @@ expect unreadable-file 1 "$rc"
 rc=0
 "$link" encode --type command --words 1,x 2>/dev/null || rc=$?
 expect bad-words 2 "$rc"
+rc=0
+"$link" encode --transport x --type command --words 1 2>/dev/null || rc=$?
+expect bad-transport-is-2-not-cli11s-105 2 "$rc"
+
+# Frames on a stdout that cannot take them are a failure, not exit 0. Only the character device:
+# the shell opens it for writing, which leaves a device as it is.
+if [ -c /dev/full ]; then
+  rc=0
+  "$link" encode --type command --seq 1 --words "$words" >/dev/full 2>/dev/null || rc=$?
+  expect encode-to-full-stdout 1 "$rc"
+  rc=0
+  echo "$hex" | "$link" decode --hex >/dev/full 2>/dev/null || rc=$?
+  expect decode-to-full-stdout 1 "$rc"
+fi
 exit $failed

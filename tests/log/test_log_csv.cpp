@@ -132,7 +132,7 @@ TEST_F(RunLogCsv, ErrorsNameTheFile) {
   const std::string file = write("plain-file", "x").string();
   expect_error_naming(log_path(), file, file);
   std::filesystem::create_directories(dir_ / "csv" / "plant.state.csv");
-  expect_error_naming(log_path(), out(), "csv " + out() + "/plant.state.csv: cannot create");
+  expect_error_naming(log_path(), out(), out() + "/plant.state.csv: cannot write: Is a directory");
 }
 
 }  // namespace

@@ -10,13 +10,16 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <vector>
 
+#include "fifo_reader.hpp"
 #include "flatfloor/mainframe/batch.hpp"
 #include "temp_dir.hpp"
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace {
 
@@ -143,12 +146,16 @@ TEST_F(MainframeCli, BadArgumentsAreRefusedWithAMessage) {
   r = run(base + " --orbit-rate -1");
   EXPECT_EQ(r.status, 1);
   EXPECT_THAT(r.err, HasSubstr("orbit_rate: expected a rate in rad/s >= 0"));
+  // Bad command lines are 2, whatever CLI11's own code for the kind of mistake (108, 106, 105).
   r = run(base + " --dat " + source_dir.string() + "/config/report --config x.toml");
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("excludes"));
   r = run("simulate --csv " + (dir_ / "o.csv").string());
-  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.err, HasSubstr("--hand is required"));
+  r = run("svx --mode x --in a.csv --out b.csv");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("--mode"));
   r = run(base + " --config " + (dir_ / "absent.toml").string());
   EXPECT_EQ(r.status, 1);
   EXPECT_THAT(r.err, HasSubstr("absent.toml: cannot open the file for reading"));
@@ -159,7 +166,69 @@ TEST_F(MainframeCli, UnwritableCsvIsAnError) {
   const auto r = run("simulate --hand " + hand.string() + " --csv " +
                      (dir_ / "no-such-dir" / "o.csv").string());
   EXPECT_EQ(r.status, 1);
-  EXPECT_THAT(r.err, HasSubstr("o.csv: cannot open for writing"));
+  EXPECT_THAT(r.err, HasSubstr("o.csv: cannot create: No such file or directory"));
+}
+
+// The CSV goes where the path leads: a FIFO and a symlink stay what they are, and only a regular
+// file is replaced (whole, once complete).
+TEST_F(MainframeCli, SimulateWritesIntoAFifoAndThroughASymlink) {
+  const auto hand = write("HNDSGL.DAT", "100000000000\n000000000000\n");
+  const auto fifo = dir_ / "rows";
+  flatfloor::tests::FifoReader reader(fifo);
+  auto r = run("simulate --hand " + hand.string() + " --csv " + fifo.string());
+  const std::string piped = reader.finish();
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::is_fifo(fifo)) << "the FIFO was replaced";
+  ASSERT_EQ(lines_of(piped).size(), 4u) << piped;
+  EXPECT_EQ(lines_of(piped)[0], header);
+
+  std::filesystem::create_directories(dir_ / "results");
+  write("results/run.csv", "old\n");
+  std::filesystem::create_symlink("results/run.csv", dir_ / "latest.csv");
+  r = run("simulate --hand " + hand.string() + " --csv " + (dir_ / "latest.csv").string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::is_symlink(dir_ / "latest.csv")) << "the symlink was replaced";
+  EXPECT_EQ(read_text(dir_ / "results" / "run.csv"), piped);
+}
+
+// /dev/full only through a symlink in the test's folder: a writer that replaced its path would
+// replace the link, never the device.
+TEST_F(MainframeCli, AFullDeviceAndAFullStdoutAreErrors) {
+  struct stat st {};
+  if (::stat("/dev/full", &st) != 0 || !S_ISCHR(st.st_mode)) GTEST_SKIP() << "no /dev/full";
+  const auto hand = write("HNDSGL.DAT", "000000000000\n");
+  const auto full = dir_ / "full";
+  std::filesystem::create_symlink("/dev/full", full);
+  auto r = run("simulate --hand " + hand.string() + " --csv " + full.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr(full.string() + ": write failed: No space left on device"));
+  EXPECT_THAT(r.out, Not(HasSubstr("wrote")));
+  EXPECT_TRUE(std::filesystem::is_symlink(full));
+  const auto states = write("states.csv", "s1,s2,s3,s4,s5,s6,s7,s8,s9,s10,s11,s12,s13,s14\n"
+                                          "0,0,0,0,0,0,0,0,0,0,0,0,1,1500\n");
+  r = run("svx --mode 1 --in " + states.string() + " --out " + full.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr(full.string() + ": write failed"));
+
+  // The summary on a stdout that cannot take it; and the CSV itself as "-".
+  for (const std::string csv : {(dir_ / "o.csv").string(), std::string("-")}) {
+    const auto err = dir_ / "stderr";
+    const std::string command = binary.string() + " simulate --hand " + hand.string() +
+                                " --csv " + csv + " >/dev/full 2>" + err.string();
+    const int raw = std::system(command.c_str());
+    EXPECT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 1) << csv << ": " << raw;
+    EXPECT_THAT(read_text(err), HasSubstr("No space left on device")) << csv;
+  }
+}
+
+TEST_F(MainframeCli, SvxWritesItsCommandsToStdoutAsDash) {
+  const auto states = write("states.csv", "s1,s2,s3,s4,s5,s6,s7,s8,s9,s10,s11,s12,s13,s14\n"
+                                          "0,0,0,0,0,0,0,0,0,0,0,0,1,1500\n");
+  const auto r = run("svx --mode 1 --in " + states.string() + " --out -");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(lines_of(r.out).size(), 2u) << r.out;
+  EXPECT_EQ(lines_of(r.out)[0], "cmd_yaw,cmd_x,cmd_y,cmd_z,cmd_pitch,cmd_roll,cmd_mode");
+  EXPECT_THAT(r.err, HasSubstr("1 state vectors -> -"));
 }
 
 TEST_F(MainframeCli, SvxTurnsStateVectorsIntoCommands) {

@@ -42,11 +42,11 @@ std::filesystem::path scratch(const std::string& name) {
 
 TEST(ReadStateCsv, ReadsRowsInTheReportsOrder) {
   const auto states = parse(kHeader + "\n" +
-                            "1,2,3,4,5,6,7,8,9,0.1,0.2,0.3,0.9,3282.75\n"
+                            "1,2,3,4,5,6,7,8,9,0.5,-0.5,0.5,0.5,3282.75\n"
                             "-1.5e-3,0,0,0,0,0,0,0,0,0,0,0.13052619222005157,0.99144486137381038,"
                             "+1500\n");
   ASSERT_EQ(states.size(), 2u);
-  const std::array<double, 14> first = {1, 2, 3, 4, 5, 6, 7, 8, 9, 0.1, 0.2, 0.3, 0.9, 3282.75};
+  const std::array<double, 14> first = {1, 2, 3, 4, 5, 6, 7, 8, 9, 0.5, -0.5, 0.5, 0.5, 3282.75};
   EXPECT_EQ(states[0].to_array(), first);
   EXPECT_EQ(states[1].position.x(), -1.5e-3);
   EXPECT_EQ(states[1].quaternion[2], 0.13052619222005157);
@@ -57,7 +57,7 @@ TEST(ReadStateCsv, ReadsRowsInTheReportsOrder) {
 TEST(ReadStateCsv, HeaderOnlyIsNoStates) { EXPECT_TRUE(parse(kHeader + "\n").empty()); }
 
 TEST(ReadStateCsv, AcceptsCrLfLineEnds) {
-  const auto states = parse(kHeader + "\r\n1,2,3,4,5,6,7,8,9,10,11,12,13,14\r\n");
+  const auto states = parse(kHeader + "\r\n1,2,3,4,5,6,7,8,9,0,0,0,1,14\r\n");
   ASSERT_EQ(states.size(), 1u);
   EXPECT_EQ(states[0].mass, 14.0);
 }
@@ -110,6 +110,20 @@ TEST(ReadStateCsv, NanAndInfinityAreRefused) {
   }
   expect_contains(parse_error(kHeader + "\n1e999,0,0,0,0,0,0,0,0,0,0,0,1,1500\n"),
                   "column 1 (s1): '1e999' is out of the range of a double");
+}
+
+// SVX would turn a zero or a huge q into yaw 0 or nonsense without a word; OMM's q stays within
+// rounding of a unit quaternion.
+TEST(ReadStateCsv, AQuaternionFarFromUnitNamesTheLine) {
+  const std::string good = "0,0,0,0,0,0,0,0,0,0,0,0,1,1500\n";
+  for (const std::string q : {"0,0,0,0", "1e300,0,0,0", "0,0,1e-3,1e300", "0.5,0.5,0.5,0.6"}) {
+    const std::string m = parse_error(kHeader + "\n" + good + "0,0,0,0,0,0,0,0,0," + q + ",1500\n");
+    expect_contains(m, "states.csv:3:");
+    expect_contains(m, "the quaternion s10..s13 has norm");
+    expect_contains(m, "expected a unit quaternion");
+  }
+  // sin 7.5 deg, cos 7.5 deg as a person types them: within the tolerance.
+  EXPECT_EQ(parse(kHeader + "\n0,0,0,0,0,0,0,0,0,0,0,0.130526,0.991445,1500\n").size(), 1u);
 }
 
 TEST(ReadStateCsv, FromAFileAndAMissingFile) {
@@ -182,7 +196,7 @@ TEST(WriteCommandCsv, ToAFileAndToAnUnwritablePath) {
     write_command_csv(bad, {});
     FAIL() << "expected std::runtime_error";
   } catch (const std::runtime_error& e) {
-    expect_contains(e.what(), bad.string() + ": cannot open for writing");
+    expect_contains(e.what(), bad.string() + ": cannot create");
   }
 }
 

@@ -94,6 +94,9 @@ class Reader {
   // The same into `sample`, reusing its vectors' storage; false where next() gives nullopt.
   bool next(Sample& sample);
   const std::string& stop_reason() const { return stop_reason_; }  // empty: clean end of file
+  // The read stopped at damage: anything but the end of the file or a torn last record (the
+  // file ending inside a record, what a crash during a write leaves).
+  bool damaged() const { return !stop_reason_.empty() && !torn_tail_; }
   // Where the read stopped, once stop_reason() is not empty: the byte offset of the bad record's
   // first byte (everything before it is good) and its number (records count from 1 after the
   // file header).
@@ -102,7 +105,7 @@ class Reader {
 
  private:
   std::size_t fill(std::size_t need);
-  bool stop(std::string why);
+  bool stop(std::string why, bool torn_tail = false);
   bool read_declaration(StreamId id, std::span<const std::uint8_t> body);
   bool read_sample(StreamId id, std::span<const std::uint8_t> body, Sample& sample);
 
@@ -115,6 +118,7 @@ class Reader {
   std::uint64_t records_ = 0;
   std::uint64_t stop_offset_ = 0;
   std::uint64_t stop_record_ = 0;
+  bool torn_tail_ = false;
   bool done_ = false;
   bool eof_ = false;
   std::vector<std::uint8_t> buffer_;
@@ -132,9 +136,10 @@ std::vector<Sample> read_stream(const std::string& path, std::string_view stream
 // (a column without a unit is just its name), then "bytes" (hex) for a stream with bytes; t in
 // seconds, exact to the nanosecond; values with 17 significant digits, NaN as "nan". Creates DIR
 // if missing and overwrites CSVs of the same names there. Returns the files written, in
-// declaration order; a torn tail is reported through `warning` (empty if none). Throws
-// std::runtime_error naming the file for a bad log header or a CSV that cannot be written.
+// declaration order; where the read stopped is reported through `warning` (empty if it read to
+// the end) and `damaged` (if given: Reader::damaged()). Each CSV is an OutputFile (output.hpp).
+// Throws std::runtime_error naming the file for a bad log header or a CSV that cannot be written.
 std::vector<std::string> write_csvs(const std::string& log_path, const std::string& dir,
-                                    std::string& warning);
+                                    std::string& warning, bool* damaged = nullptr);
 
 }  // namespace flatfloor::log

@@ -24,7 +24,8 @@ struct SimulationRow {
 std::vector<SimulationRow> simulate(const MainframeConfig& config, std::span<const HandWord> hand);
 
 // Header `t,x,y,z,vx,vy,vz,lx,ly,lz,q1,q2,q3,q4,m,cmd_yaw,...,cmd_mode`, reals with 17 significant
-// digits. Written to a temporary file and renamed, so a failed run leaves no half-written CSV.
+// digits. Written as every output file is (flatfloor/log/output.hpp): "-" is stdout, a device or
+// FIFO is written in place, a file is replaced only when complete; throws naming the file.
 void write_simulation_csv(const std::filesystem::path& file, std::span<const SimulationRow> rows);
 
 }  // namespace flatfloor::mainframe

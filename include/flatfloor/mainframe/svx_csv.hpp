@@ -24,7 +24,8 @@ std::vector<StateVector> read_state_csv(const std::filesystem::path& file);
 // The same from a stream; `source` names it in error messages.
 std::vector<StateVector> read_state_csv(std::istream& in, const std::string& source);
 
-// Throws std::runtime_error naming the file if it cannot be written.
+// Written as every output file is (flatfloor/log/output.hpp); throws std::runtime_error naming
+// the file if it cannot be written.
 void write_command_csv(const std::filesystem::path& file, const std::vector<Command>& commands);
 void write_command_csv(std::ostream& out, const std::vector<Command>& commands);
 

@@ -5,6 +5,9 @@
 //   node ...        one emulated node on a CAN interface, on the wall clock, until it has handled
 //                   --frames frames or --timeout passed; then its counters as JSON.
 #include <CLI/CLI.hpp>
+
+#include "flatfloor/cli.hpp"
+#include "flatfloor/log/output.hpp"
 #include <fmt/format.h>
 
 #include <fstream>
@@ -84,16 +87,16 @@ int main(int argc, char** argv) {
   node->add_option("--sync-timeout-ms", sync_timeout_ms,
                    "counters, dacs: outputs safe after this long without SYNC (1 ms to 1 h)")
       ->check(CLI::Range(1.0, 3.6e6));
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = flatfloor::parse_command_line(app, argc, argv)) return *status;
 
   if (*dec) {
-    if (file.empty() || file == "-") return decode(std::cin);
+    if (file.empty() || file == "-") return flatfloor::log::finish_stdout(decode(std::cin), "flatfloor-can-devices");
     std::ifstream in(file);
     if (!in) {
       std::cerr << "flatfloor-can-devices: cannot open " << file << '\n';
       return 1;
     }
-    return decode(in);
+    return flatfloor::log::finish_stdout(decode(in), "flatfloor-can-devices");
   }
 
   try {
@@ -138,5 +141,5 @@ int main(int argc, char** argv) {
     std::cerr << "flatfloor-can-devices: " << e.what() << '\n';
     return 1;
   }
-  return 0;
+  return flatfloor::log::finish_stdout(0, "flatfloor-can-devices");
 }

@@ -16,6 +16,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "flatfloor/cli.hpp"
+#include "flatfloor/log/output.hpp"
+
 #include "flatfloor/can/socketcan.hpp"
 #include "flatfloor/link/config.hpp"
 #include "flatfloor/link/dissector.hpp"
@@ -272,19 +275,23 @@ int main(int argc, char** argv) {
   dec->add_option("file", o.file, "capture to read (default: stdin)");
   dec->add_flag("--hex", o.hex, "serial input is hex text (as encode writes it), not raw bytes");
 
-  CLI11_PARSE(app, argc, argv);
-  try {
-    if (*enc) return encode(o);
-    if (*dec) return decode(o);
-    if ((*snd || *rcv) && o.transport == "isotp") {
-      std::cerr << "flatfloor-link: --transport isotp is a capture format; send and receive use "
-                   "can\n";
+  if (const auto status = flatfloor::parse_command_line(app, argc, argv)) return *status;
+  const int status = [&] {
+    try {
+      if (*enc) return encode(o);
+      if (*dec) return decode(o);
+      if ((*snd || *rcv) && o.transport == "isotp") {
+        std::cerr << "flatfloor-link: --transport isotp is a capture format; send and receive use "
+                     "can\n";
+        return 2;
+      }
+      if (*snd) return send(o);
+      return receive(o);
+    } catch (const std::exception& e) {
+      std::cerr << "flatfloor-link: " << e.what() << '\n';
       return 2;
     }
-    if (*snd) return send(o);
-    return receive(o);
-  } catch (const std::exception& e) {
-    std::cerr << "flatfloor-link: " << e.what() << '\n';
-    return 2;
-  }
+  }();
+  // Frames and counters go to stdout: a write that failed there is a failure too.
+  return flatfloor::log::finish_stdout(status, "flatfloor-link");
 }

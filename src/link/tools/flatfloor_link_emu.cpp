@@ -21,6 +21,9 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "flatfloor/cli.hpp"
+#include "flatfloor/log/output.hpp"
 #include <fmt/format.h>
 
 #include "flatfloor/link/config.hpp"
@@ -229,7 +232,7 @@ int main(int argc, char** argv) {
   lockstep->needs(ground_input)->needs(vehicle_input)->excludes(duration_option);
   ground_input->needs(lockstep);
   vehicle_input->needs(lockstep);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = flatfloor::parse_command_line(app, argc, argv)) return *status;
 
   try {
     std::optional<sim::Endpoint> endpoint;
@@ -265,7 +268,7 @@ int main(int argc, char** argv) {
     std::cout << R"({"uplink": )" << counters_json(uplink.counters(), vehicle)
               << R"(, "downlink": )" << counters_json(downlink.counters(), ground)
               << "}" << std::endl;
-    return 0;
+    return flatfloor::log::finish_stdout(0, "flatfloor-link-emu");
   } catch (const std::exception& e) {
     std::cerr << "flatfloor-link-emu: " << e.what() << '\n';
     return 2;

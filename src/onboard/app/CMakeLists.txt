@@ -23,4 +23,4 @@ if(TARGET flatfloor_can_udp)
   target_compile_definitions(flatfloor-onboard PRIVATE FLATFLOOR_SIM_BUS)
 endif()
 flatfloor_executable(flatfloor-onboard-latency SOURCES latency_main.cpp
-  DEPS flatfloor_onboard_runner CLI11::CLI11)
+  DEPS flatfloor_onboard_runner flatfloor_log CLI11::CLI11)

@@ -9,6 +9,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "flatfloor/cli.hpp"
+#include "flatfloor/log/output.hpp"
+
 #include "flatfloor/onboard/periodic_loop.hpp"
 #include "flatfloor/onboard/realtime.hpp"
 
@@ -23,7 +26,7 @@ int main(int argc, char** argv) {
   app.add_option("--priority", realtime.fifo_priority, "SCHED_FIFO priority (1..99)");
   app.add_flag("--mlockall", realtime.lock_memory, "lock every page in memory");
   app.add_option("--cpu", realtime.cpu, "pin to this CPU");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = flatfloor::parse_command_line(app, argc, argv)) return *status;
   if (auto refused = apply_realtime(realtime)) {
     std::fprintf(stderr, "flatfloor-onboard-latency: %s\n", refused->c_str());
     return 2;
@@ -47,5 +50,5 @@ int main(int argc, char** argv) {
               "max %.1f us; overruns %llu\n",
               rate, lateness.size(), seconds, at(0.5), at(0.99), at(1.0),
               static_cast<unsigned long long>(loop.overruns()));
-  return 0;
+  return flatfloor::log::finish_stdout(0, "flatfloor-onboard-latency");
 }

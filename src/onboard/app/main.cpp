@@ -16,6 +16,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "flatfloor/cli.hpp"
+
 #include "device_factory.hpp"
 #include "flatfloor/can/socketcan.hpp"
 #include "flatfloor/onboard/device_log.hpp"
@@ -189,9 +191,14 @@ int run(const Options& o) {
   const RunContext context{vehicle,   link_config,          *transport, driven,
                            clock,     &terminate_requested, std::cerr,  cycle_start,
                            device_log.get()};
-  const RunResult result = lockstep
-                               ? run_in_lockstep(o, context, *serial, lockstep_clock, *devices)
-                               : run_onboard(context);
+  RunResult result = RunResult::terminated;
+  try {
+    result = lockstep ? run_in_lockstep(o, context, *serial, lockstep_clock, *devices)
+                      : run_onboard(context);
+  } catch (const std::exception& e) {
+    std::cerr << "flatfloor-onboard: " << e.what() << '\n';
+    return exit_runtime_failure;
+  }
   if (const auto fault = devices->fault_report(); result == RunResult::hardware_failure && !fault.empty())
     std::cerr << "flatfloor-onboard: the devices' fault: " << fault << '\n';
   return exit_status(result);
@@ -239,7 +246,7 @@ int main(int argc, char** argv) {
                                            "pipes (docs/simulation.md)");
   app.add_option("--lockstep-input", o.lockstep_input, "with --lockstep: the peer total that "
                                                        "feeds the link, e.g. mainframe.link_tx");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = flatfloor::parse_command_line(app, argc, argv)) return *status;
   try {
     return run(o);
   } catch (const std::exception& e) {

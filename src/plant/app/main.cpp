@@ -4,16 +4,14 @@
 
 #include <iostream>
 
+#include "flatfloor/cli.hpp"
+
 #include "flatfloor/plant/process.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"flatfloor-plant: TOM-B's dynamics, sensors and device nodes on a CAN bus"};
   flatfloor::plant::ProcessOptions options;
   flatfloor::plant::add_options(app, options);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return e.get_exit_code() == 0 ? app.exit(e) : (app.exit(e), flatfloor::plant::exit_usage);
-  }
+  if (const auto status = flatfloor::parse_command_line(app, argc, argv)) return *status;
   return flatfloor::plant::run_plant(options, std::cerr);
 }

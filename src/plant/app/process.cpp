@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "flatfloor/config/error.hpp"
+#include "flatfloor/log/output.hpp"
 #include "flatfloor/sim/lockstep.hpp"
 #include "plant_run.hpp"
 
@@ -176,10 +177,11 @@ nlohmann::json summary(const PlantRun& run) {
 void write_summary(const std::string& file, const PlantRun& run, const std::string& error) {
   auto j = summary(run);
   j["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
-  std::ofstream out(file);
-  out << j.dump(2) << '\n';
-  out.close();
-  if (!out) throw Failure(fmt::format("{}: cannot write the summary", file));
+  try {
+    log::write_output(file, [&](std::ostream& out) { out << j.dump(2) << '\n'; });
+  } catch (const std::runtime_error& e) {
+    throw Failure(fmt::format("cannot write the summary: {}", e.what()));
+  }
 }
 
 PlantSettings settings_of(const ProcessOptions& o) {

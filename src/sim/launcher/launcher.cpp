@@ -18,6 +18,7 @@
 
 #include "flatfloor/link/serial_port.hpp"
 #include "flatfloor/log/log.hpp"
+#include "flatfloor/log/output.hpp"
 
 namespace flatfloor::sim {
 
@@ -379,10 +380,9 @@ LinkRunReport run_on_link(const LinkRun& run, std::ostream& progress) {
     mainframe.args.insert(mainframe.args.end(), {"--link-config", run.link_config.string()});
   // An inherited descriptor stays open across the exec; anything else the mainframe checks.
   if (const auto fd = link::inherited_descriptor(run.device)) mainframe.keep_fds.push_back(*fd);
-  {
-    std::ofstream lines(run.run_dir / "launch.txt");
+  log::write_output(run.run_dir / "launch.txt", [&](std::ostream& lines) {
     lines << fmt::format("{} {}\n", mainframe.program.string(), fmt::join(mainframe.args, " "));
-  }
+  });
   progress << fmt::format("flatfloor: {} s of commands to TOM-B on {}, in real time; logs in {}\n",
                           run.duration, run.device, run.run_dir.string());
   LinkRunReport report;
@@ -469,20 +469,21 @@ RunReport run_scenario(const Scenario& scenario, const LaunchOptions& options,
   wiring.ground = fds.pty();
   if (scenario.link.emulated()) {
     wiring.vehicle = fds.pty();
-    std::ofstream(dir / "link-emu.toml") << emulator_config(scenario);
+    log::write_output(dir / "link-emu.toml",
+                      [&](std::ostream& out) { out << emulator_config(scenario); });
   }
   for (const auto& name : followers(scenario)) wiring.lockstep[name] = fds.pipes();
   if (!scenario.onboard.calibration.empty())
-    std::ofstream(dir / "vehicle.toml")
-        << calibrated_vehicle(scenario.onboard.vehicle, scenario.onboard.calibration);
+    log::write_output(dir / "vehicle.toml", [&](std::ostream& out) {
+      out << calibrated_vehicle(scenario.onboard.vehicle, scenario.onboard.calibration);
+    });
   const auto specs = plan(scenario, wiring, dir, options.bin_dir);
 
-  {
-    // So that any process of the run can be started again by hand.
-    std::ofstream lines(dir / "launch.txt");
+  // So that any process of the run can be started again by hand.
+  log::write_output(dir / "launch.txt", [&](std::ostream& lines) {
     for (const auto& spec : specs)
       lines << fmt::format("{} {}\n", spec.program.string(), fmt::join(spec.args, " "));
-  }
+  });
   progress << fmt::format("flatfloor: scenario {} ({} s, {}, bus {}{}) in {}\n", scenario.name,
                           scenario.duration, to_string(scenario.clock), wiring.bus,
                           scenario.link.emulated() ? ", through the link emulator" : "",

@@ -8,12 +8,13 @@
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <optional>
 
+#include "flatfloor/cli.hpp"
 #include "flatfloor/config/error.hpp"
 #include "flatfloor/log/log.hpp"
+#include "flatfloor/log/output.hpp"
 #include "flatfloor/calib/ace_plan.hpp"
 #include "flatfloor/onboard/vehicle_config.hpp"
 #include "flatfloor/sim/ace.hpp"
@@ -73,10 +74,11 @@ int run(const std::string& scenario_file, const std::string& summary_json, const
   std::cout << sim::format_summary(report.summary);
   for (const auto& w : report.warnings) std::cerr << "flatfloor run: warning: " << w << '\n';
   if (!summary_json.empty()) {
-    std::ofstream json(summary_json);
-    json << sim::summary_json(report.summary);
-    if (!json.flush()) {
-      std::cerr << "flatfloor run: " << summary_json << ": cannot write the summary\n";
+    try {
+      flatfloor::log::write_output(
+          summary_json, [&](std::ostream& json) { json << sim::summary_json(report.summary); });
+    } catch (const std::runtime_error& e) {
+      std::cerr << "flatfloor run: cannot write the summary: " << e.what() << '\n';
       return exit_failed;
     }
   }
@@ -92,9 +94,7 @@ fs::path write_schedule(const fs::path& run_dir, const sim::AceSchedule& schedul
   const fs::path dir = run_dir.has_filename() ? run_dir : run_dir.parent_path();
   fs::create_directories(dir.parent_path().empty() ? fs::path(".") : dir.parent_path());
   const fs::path commands = dir.string() + ".commands.csv";
-  std::ofstream out(commands);
-  out << schedule.commands_csv;
-  if (!out.flush()) throw std::runtime_error(commands.string() + ": cannot write");
+  flatfloor::log::write_output(commands, [&](std::ostream& out) { out << schedule.commands_csv; });
   return commands;
 }
 
@@ -184,7 +184,14 @@ int log_csv(const std::string& log, const std::string& dir) {
     std::error_code ec;
     fs::create_directories(dir, ec);
     std::string warning;
-    for (const auto& file : flatfloor::log::write_csvs(log, dir, warning)) std::cout << file << '\n';
+    bool damaged = false;
+    for (const auto& file : flatfloor::log::write_csvs(log, dir, warning, &damaged))
+      std::cout << file << '\n';
+    // A torn last record is what a crash leaves (docs/log.md); damage before it lost records.
+    if (damaged) {
+      std::cerr << "flatfloor log csv: " << warning << "; the CSVs hold the records before it\n";
+      return exit_failed;
+    }
     if (!warning.empty()) std::cerr << "flatfloor log csv: warning: " << log << ": " << warning << '\n';
     return 0;
   } catch (const std::exception& e) {
@@ -243,16 +250,13 @@ int main(int argc, char** argv) {
   csv_cmd->add_option("LOG", log_file, "a .fflog file")->required();
   csv_cmd->add_option("DIR", csv_dir, "the folder for the CSV files")->required();
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // CLI11's own exit for --help is 0; every other parse error is bad input.
-    const int code = app.exit(e);
-    return code == 0 ? 0 : exit_bad_input;
-  }
-  if (run_cmd->parsed()) return run(scenario, summary_json, out, bus, sensors, !no_plots);
-  if (ace_cmd->parsed() && !link_device.empty())
-    return ace_on_link(plan, vehicle, link_device, link_config, out, reposition);
-  if (ace_cmd->parsed()) return ace(plan, base, out, bus, reposition, !no_plots);
-  return log_csv(log_file, csv_dir);
+  if (const auto status = flatfloor::parse_command_line(app, argc, argv)) return *status;
+  const int status =
+      run_cmd->parsed()                           ? run(scenario, summary_json, out, bus, sensors, !no_plots)
+      : ace_cmd->parsed() && !link_device.empty() ? ace_on_link(plan, vehicle, link_device, link_config, out,
+                                                                reposition)
+      : ace_cmd->parsed()                         ? ace(plan, base, out, bus, reposition, !no_plots)
+                                                  : log_csv(log_file, csv_dir);
+  // The summary and the lists of files go to stdout: a write that failed there is a failure too.
+  return flatfloor::log::finish_stdout(status, "flatfloor");
 }

@@ -3,6 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -93,6 +97,51 @@ TEST_F(Cli, LogCsv) {
   EXPECT_EQ(run({"log", "csv", (dir_ / "not.fflog").string(), (dir_ / "csv3").string()}), 1);
   EXPECT_THAT(output(), HasSubstr("flatfloor log csv: "));
   EXPECT_THAT(output(), HasSubstr("not.fflog"));
+}
+
+// docs/log.md: only a torn last record is what a crash leaves; a CRC mismatch with records after
+// it lost them, and the conversion says so with its exit status.
+TEST_F(Cli, LogCsvFailsAfterDamageBeforeTheEnd) {
+  const auto file = dir_ / "b.fflog";
+  {
+    log::Writer w(file.string(), "test");
+    const auto id = w.declare({"plant.state", {{"x", "m"}}});
+    for (int k = 0; k < 4; ++k) w.write(id, k * 100'000'000, std::vector<double>{1.5 + k});
+  }
+  // One bit of the last sample's value (its CRC is the record's last 4 bytes, its 8 value bytes
+  // just before them): a CRC mismatch, with no record after it...
+  std::string bytes = tests::read_text(file);
+  bytes[bytes.size() - 6] ^= 0x01;
+  write("last.fflog", bytes);
+  EXPECT_EQ(run({"log", "csv", (dir_ / "last.fflog").string(), (dir_ / "csv-last").string()}), 1);
+  EXPECT_THAT(output(), HasSubstr("CRC-32C mismatch"));
+  // ...and the same in the second sample of four.
+  bytes = tests::read_text(file);
+  const std::size_t sample_bytes = 8 + 10 + 8 + 4;  // header, time and count, one value, CRC
+  bytes[bytes.size() - 2 * sample_bytes - 6] ^= 0x01;
+  write("middle.fflog", bytes);
+  EXPECT_EQ(run({"log", "csv", (dir_ / "middle.fflog").string(), (dir_ / "csv-middle").string()}), 1);
+  EXPECT_THAT(output(), HasSubstr("CRC-32C mismatch"));
+  EXPECT_THAT(output(), HasSubstr("after 2 good records"));  // the declaration, the first sample
+  EXPECT_EQ(tests::read_text(dir_ / "csv-middle" / "plant.state.csv"), "t [s],x [m]\n0.000000000,1.5\n")
+      << "the records before the damage are still converted";
+}
+
+// The list of CSVs goes to stdout: when that cannot be written the command fails.
+TEST_F(Cli, LogCsvFailsWhenStdoutCannotBeWritten) {
+  struct stat st {};
+  if (::stat("/dev/full", &st) != 0 || !S_ISCHR(st.st_mode)) GTEST_SKIP() << "no /dev/full";
+  {
+    log::Writer w((dir_ / "a.fflog").string(), "test");
+    w.declare({"plant.state", {{"x", "m"}}});
+  }
+  const std::string command = launcher + " log csv " + (dir_ / "a.fflog").string() + " " +
+                              (dir_ / "csv").string() + " >/dev/full 2>" +
+                              (dir_ / "err.txt").string();
+  const int raw = std::system(command.c_str());
+  EXPECT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 1) << raw;
+  EXPECT_THAT(tests::read_text(dir_ / "err.txt"),
+              HasSubstr("flatfloor: stdout: write failed: No space left on device"));
 }
 
 }  // namespace
