@@ -211,7 +211,7 @@ TEST_F(MainframeCli, AFullDeviceAndAFullStdoutAreErrors) {
   EXPECT_THAT(r.err, HasSubstr(full.string() + ": write failed"));
 
   // The summary on a stdout that cannot take it; and the CSV itself as "-".
-  for (const std::string csv : {(dir_ / "o.csv").string(), std::string("-")}) {
+  for (const std::string& csv : {(dir_ / "o.csv").string(), std::string("-")}) {
     const auto err = dir_ / "stderr";
     const std::string command = binary.string() + " simulate --hand " + hand.string() +
                                 " --csv " + csv + " >/dev/full 2>" + err.string();
