@@ -303,12 +303,13 @@ TEST_F(MainframeCli, OutOfRangeOrMalformedNumbersAreRefused) {
   EXPECT_FALSE(std::filesystem::exists(dir_ / "o.csv"));
 }
 
-TEST_F(MainframeCli, AFailedRenameLeavesNoPartialFile) {
+TEST_F(MainframeCli, AFolderAsTheCsvIsRefusedLeavingNoPartialFile) {
   const auto hand = write("HNDSGL.DAT", "000000000000\n");
   std::filesystem::create_directory(dir_ / "taken");
   std::ofstream(dir_ / "taken" / "x") << "keeps the folder non-empty";
   const auto r = run("simulate --hand " + hand.string() + " --csv " + (dir_ / "taken").string());
   EXPECT_EQ(r.status, 1);
-  EXPECT_THAT(r.err, HasSubstr("cannot replace"));
-  EXPECT_FALSE(std::filesystem::exists(dir_ / "taken.partial"));
+  EXPECT_THAT(r.err, HasSubstr("taken: cannot write: Is a directory"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().filename().string().find("taken.partial"), std::string::npos) << entry.path();
 }

@@ -354,7 +354,10 @@ TEST_F(MainframeRun, AHandScriptShorterThanTheDurationEndsTheRunSayingSo) {
   EXPECT_EQ(mainframe.wait(), 1) << mainframe.err();
   EXPECT_TRUE(stopped) << "TOM-B is still told to stop";
   EXPECT_EQ(commands, 3u);  // the initial state's row and one per word
-  EXPECT_THAT(mainframe.err(), HasSubstr("the hand script ended at t = 0.3 s, before the run's 60 s"));
+  // Three cycles of the test link's period: the script's last row went out at the third.
+  EXPECT_THAT(mainframe.err(),
+              HasSubstr(fmt::format("the hand script ended at t = {} s, before the run's 60 s",
+                                    3 * link_.major_cycle_ms / 1000.0)));
 }
 
 TEST_F(MainframeRun, AHandScriptFliesSimulatesCommandsOnePerCycleThenStops) {
