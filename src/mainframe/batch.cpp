@@ -1,6 +1,7 @@
 #include "flatfloor/mainframe/batch.hpp"
 
 #include "csv_output.hpp"
+#include "flatfloor/log/output.hpp"
 #include "flatfloor/mainframe/omm.hpp"
 #include "flatfloor/mainframe/svx.hpp"
 
@@ -39,10 +40,11 @@ void write_simulation_csv(std::ostream& out, std::span<const SimulationRow> rows
     csv.command(row.command);
     csv.end_row();
   }
+  csv.flush();
 }
 
 void write_simulation_csv(const std::filesystem::path& file, std::span<const SimulationRow> rows) {
-  write_atomically(file, [&](std::ostream& out) { write_simulation_csv(out, rows); });
+  log::write_output(file, [&](std::ostream& out) { write_simulation_csv(out, rows); });
 }
 
 }  // namespace flatfloor::mainframe

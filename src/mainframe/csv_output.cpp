@@ -1,11 +1,7 @@
 #include "csv_output.hpp"
 
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <charconv>
-#include <stdexcept>
-#include <system_error>
 
 namespace flatfloor::mainframe {
 
@@ -18,8 +14,6 @@ constexpr std::size_t number_bytes = 32;
 }  // namespace
 
 CsvWriter::CsvWriter(std::ostream& out) : out_(out), buffer_(buffer_bytes) {}
-
-CsvWriter::~CsvWriter() { flush(); }
 
 void CsvWriter::flush() {
   out_.write(buffer_.data(), static_cast<std::streamsize>(used_));
@@ -73,27 +67,6 @@ void CsvWriter::command(const Command& cmd) {
 void CsvWriter::end_row() {
   append("\n");
   row_started_ = false;
-}
-
-void write_atomically(const std::filesystem::path& file,
-                      const std::function<void(std::ostream&)>& write) {
-  auto partial = file;
-  partial += ".partial";
-  const auto fail = [&](const std::string& why) {
-    std::error_code ignored;
-    std::filesystem::remove(partial, ignored);
-    throw std::runtime_error(fmt::format("{}: {}", file.string(), why));
-  };
-  {
-    std::ofstream out(partial, std::ios::trunc);
-    if (!out) fail("cannot open for writing");
-    write(out);
-    out.flush();
-    if (!out) fail("write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(partial, file, ec);
-  if (ec) fail("cannot replace: " + ec.message());
 }
 
 }  // namespace flatfloor::mainframe
