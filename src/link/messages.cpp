@@ -225,8 +225,8 @@ std::optional<Message> decode_telemetry(std::span<const std::uint16_t> w,
   if ((t.saturated & ~0x3FU) != 0) return std::nullopt;
   t.uplink = LinkCounters{w[11], w[12], w[13], w[14], w[15], w[16], w[17]};
   t.limited = w[18];
-  if ((t.limited & ~(z_clamped | pitch_clamped)) != 0) return std::nullopt;
-  if (w[19] > static_cast<std::uint16_t>(HoldCause::hardware_failure)) return std::nullopt;
+  if ((t.limited & ~(z_clamped | pitch_clamped | jets_failed)) != 0) return std::nullopt;
+  if (w[19] > static_cast<std::uint16_t>(HoldCause::jets_failed)) return std::nullopt;
   t.hold = static_cast<HoldCause>(w[19]);
   return t;
 }

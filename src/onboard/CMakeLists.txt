@@ -9,6 +9,7 @@ flatfloor_library(flatfloor_onboard
     executive.cpp
     frames.cpp
     motors.cpp
+    allocation.cpp
     thrusters.cpp
     update.cpp
     vehicle_config.cpp

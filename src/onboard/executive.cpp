@@ -39,9 +39,14 @@ int loaded_channels(const JetBuffer& jets) {
 
 }  // namespace
 
-Executive::Executive(const VehicleConfig& config) : config_(config) {
-  validate(config, "vehicle config");
+Executive::Executive(const VehicleConfig& config)
+    : config_((validate(config, "vehicle config"), config)), allocator_(config) {
   state_.position = config.postn;
+}
+
+void Executive::mark_jet_failed(int channel) {
+  if (channel < 1 || channel > jet_channel_count) return;
+  allocator_.set_failed(allocator_.failed() | std::uint64_t{1} << (channel - 1));
 }
 
 void Executive::go_home(Devices& devices) {
@@ -134,11 +139,20 @@ Hold Executive::control(Devices& devices, Telemetry& telemetry) {
   ace_has_loaded_ = false;  // the same firing after a controlled stretch is a new one
   const auto command = fix_command(command_, state_, config_);
   telemetry.limited = command.limited;
+  const bool optimal = config_.allocation == ThrusterAllocation::optimal;
+  if (optimal && !allocator_.controllable()) return Hold::jets_failed;
   if (thrusters_needed(state_, command, config_)) {
-    const auto impulses = thruster_impulses(state_, command, config_);
-    if (!finite(impulses)) return Hold::non_finite;
-    const auto tables = firing_tables(impulses, config_);
-    const auto jets = jet_buffer(tables.x, tables.y);
+    JetBuffer jets{};
+    if (optimal) {
+      const auto demand = body_demand(state_, command, config_);
+      if (!all_finite(demand)) return Hold::non_finite;
+      jets = allocator_.allocate(demand).jets;
+    } else {
+      const auto impulses = thruster_impulses(state_, command, config_);
+      if (!finite(impulses)) return Hold::non_finite;
+      const auto tables = firing_tables(impulses, config_);
+      jets = jet_buffer(tables.x, tables.y);
+    }
     telemetry.thrusters_fired = loaded_channels(jets);
     if (telemetry.thrusters_fired > 0 && devices.counters.load(jets) == DeviceStatus::failure) {
       aborted_ = true;
@@ -207,6 +221,7 @@ Telemetry Executive::finish(Telemetry telemetry, Hold hold, Devices& devices) {
   telemetry.unknown_modes = totals_.unknown_modes;
   telemetry.non_finite = totals_.non_finite;
   telemetry.not_ready = totals_.not_ready;
+  telemetry.failed_jets = allocator_.failed();
   return telemetry;
 }
 

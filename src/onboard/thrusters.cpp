@@ -200,8 +200,8 @@ JetBuffer jet_buffer(const FiringTable& x_table, const FiringTable& y_table) {
   return buffer;
 }
 
-BodyImpulses thruster_impulses(const VehicleState& state, const CommandValues& command,
-                               const VehicleConfig& c) {
+Eigen::Vector3d body_demand(const VehicleState& state, const CommandValues& command,
+                            const VehicleConfig& c) {
   const auto& v = state.velocity;
   const auto& cmd = command.value;
   Demand demand;
@@ -212,7 +212,14 @@ BodyImpulses thruster_impulses(const VehicleState& state, const CommandValues& c
     demand = report_impulses(state, command, c);
   else
     demand = profile_impulses(state, command, c);
-  return control_law(demand.torque, floor_to_body(demand.floor_impulse, state.position[yaw]), c);
+  const Eigen::Vector2d body = floor_to_body(demand.floor_impulse, state.position[yaw]);
+  return {body.x(), body.y(), demand.torque};
+}
+
+BodyImpulses thruster_impulses(const VehicleState& state, const CommandValues& command,
+                               const VehicleConfig& c) {
+  const auto demand = body_demand(state, command, c);
+  return control_law(demand.z(), demand.head<2>(), c);
 }
 
 FiringTables firing_tables(const BodyImpulses& impulses, const VehicleConfig& c) {

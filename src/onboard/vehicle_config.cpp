@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <string_view>
 #include <vector>
@@ -89,6 +90,7 @@ const std::vector<Field>& fields() {
       {"executive", "stopped_rate", 3, &non_negative, REALS(stopped_rate)},
       {"executive", "link_watchdog_cycles", 1, &watchdog_range,
        INTEGER(link_watchdog_cycles)},
+      {"executive", "min_on_time", 1, &non_negative, REAL(min_on_time)},
   };
   return table;
 }
@@ -136,6 +138,18 @@ void check_channels_unique(const VehicleConfig& c, const std::string& source) {
   claim(c.frtbly, y_table(c), "frtbly");
 }
 
+// Every failed jet must be a firing-table entry's channel.
+void check_failed_jets(const VehicleConfig& c, const std::string& source) {
+  std::uint64_t tables = 0;
+  for (std::size_t i = 0; i < x_table(c); ++i) tables |= std::uint64_t{1} << (c.frtblx[i] - 1);
+  for (std::size_t i = 0; i < y_table(c); ++i) tables |= std::uint64_t{1} << (c.frtbly[i] - 1);
+  const auto stray = c.failed_jets & ~tables;
+  if (stray != 0)
+    throw ConfigError(fmt::format("{}: executive.failed_jets: channel {} is in no firing table; "
+                                  "expected a channel of frtblx or frtbly",
+                                  source, std::countr_zero(stray) + 1));
+}
+
 // ---- TOML ----
 
 // An [executive] key whose value is one of two names, `first` or `second`: true for `second`.
@@ -149,6 +163,28 @@ bool second_of_two_names(const std::filesystem::path& file, const toml::table& t
                                 config::at(file, node), key, first, second,
                                 name ? fmt::format("\"{}\"", *name)
                                      : fmt::format("a {}", config::type_name(node))));
+}
+
+// executive.failed_jets: a list of JETBUF channels, any length; the firing tables are checked in
+// validate().
+std::uint64_t read_failed_jets(const std::filesystem::path& file, const toml::table& table) {
+  const auto& node = config::require_key(file, table, "executive", "failed_jets");
+  const auto* list = node.as_array();
+  if (list == nullptr)
+    throw ConfigError(fmt::format("{}: executive.failed_jets: expected a list of JETBUF channels, "
+                                  "got a {}",
+                                  config::at(file, node), config::type_name(node)));
+  std::uint64_t mask = 0;
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    const auto& element = *list->get(i);
+    const auto name = fmt::format("executive.failed_jets[{}]", i);
+    const double v = config::toml_number(file, element, name, true);
+    if (!jet_channel.ok(v))
+      throw ConfigError(fmt::format("{}: {}: expected {}, got {}", config::at(file, element), name,
+                                    jet_channel.expected, v));
+    mask |= std::uint64_t{1} << (static_cast<int>(v) - 1);
+  }
+  return mask;
 }
 
 }  // namespace
@@ -168,6 +204,11 @@ double angular_acceleration(const VehicleConfig& config) {
 void validate(const VehicleConfig& config, const std::string& source) {
   config::validate_fields(fields(), config, source);
   check_channels_unique(config, source);
+  check_failed_jets(config, source);
+  if (config.min_on_time > config.major_cycle)
+    throw ConfigError(fmt::format("{}: executive.min_on_time is {} s; expected at most the major "
+                                  "cycle ({} s)",
+                                  source, config.min_on_time, config.major_cycle));
   if (config.rate_source == RateSource::inertial && !config.inertial_node)
     throw ConfigError(fmt::format("{}: executive.rate_source is \"inertial\" but "
                                   "executive.inertial_node is false; expected an inertial node "
@@ -184,7 +225,8 @@ VehicleConfig load_vehicle_config(const std::filesystem::path& file) {
     const auto& table = config::section(file, root, name);
     auto known = config::read_toml_fields(file, table, name, fields(), c);
     if (name == "executive") {
-      known.insert(known.end(), {"rate_source", "inertial_node", "control_law"});
+      known.insert(known.end(),
+                   {"rate_source", "inertial_node", "control_law", "allocation", "failed_jets"});
       c.rate_source = second_of_two_names(file, table, "rate_source", "navigation", "inertial")
                           ? RateSource::inertial
                           : RateSource::navigation;
@@ -197,6 +239,10 @@ VehicleConfig load_vehicle_config(const std::filesystem::path& file) {
       c.control_law = second_of_two_names(file, table, "control_law", "profile", "report")
                           ? ControlLaw::report
                           : ControlLaw::profile;
+      c.allocation = second_of_two_names(file, table, "allocation", "table", "optimal")
+                         ? ThrusterAllocation::optimal
+                         : ThrusterAllocation::table;
+      c.failed_jets = read_failed_jets(file, table);
     }
     config::reject_unknown_keys(file, table, name, known);
   }

@@ -344,20 +344,20 @@ TEST(Telemetry, LayoutOfTheTwentyWords) {
 TEST(Telemetry, RoundTripsLimitFlagsAndEveryHoldCause) {
   for (const auto hold : {HoldCause::none, HoldCause::no_command, HoldCause::link_watchdog,
                           HoldCause::non_finite, HoldCause::not_ready,
-                          HoldCause::hardware_failure}) {
+                          HoldCause::hardware_failure, HoldCause::jets_failed}) {
     Telemetry t = example_telemetry();
-    t.limited = z_clamped;
+    t.limited = z_clamped | jets_failed;
     t.hold = hold;
     const auto m = decode_message(encoded(t), flatfloor_format);
     ASSERT_TRUE(m);
     EXPECT_EQ(std::get<Telemetry>(*m).hold, hold);
-    EXPECT_EQ(std::get<Telemetry>(*m).limited, z_clamped);
+    EXPECT_EQ(std::get<Telemetry>(*m).limited, z_clamped | jets_failed);
   }
   Frame bad_limit = encoded(example_telemetry());
-  bad_limit.words[18] = 4;  // no third limit
+  bad_limit.words[18] = 8;  // no fourth flag
   EXPECT_FALSE(decode_message(bad_limit, flatfloor_format));
   Frame bad_hold = encoded(example_telemetry());
-  bad_hold.words[19] = 6;  // one past hardware_failure
+  bad_hold.words[19] = 7;  // one past jets_failed
   EXPECT_FALSE(decode_message(bad_hold, flatfloor_format));
 }
 

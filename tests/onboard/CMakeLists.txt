@@ -1,5 +1,5 @@
 # The TOM-B executive, routine by routine (report ch. 4, Appendix 7), against hand-worked numbers.
-foreach(part thrusters motors decision update executive periodic_loop)
+foreach(part thrusters motors decision update executive periodic_loop allocator)
   flatfloor_test(test_onboard_${part} SOURCES test_onboard_${part}.cpp DEPS flatfloor_onboard
                  LABELS unit)
 endforeach()

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
 
 #include "flatfloor/onboard/executive.hpp"
 #include "flatfloor/onboard/frames.hpp"
@@ -82,26 +83,30 @@ struct Run {
   Errors final;
   long firings = 0;
   double impulse = 0.0;  // N s
+  bool held = true;      // settled, then in the band on every cycle of the hold
 };
 
 double worse(double a, double b) { return std::abs(b) > std::abs(a) ? b : a; }
 
 // Commands `command` until the base is within the band, then holds for 60 s and asserts the band
 // on every cycle of the hold.
+// `expect`: false to measure a run that may fail (the table logic with a jet failed).
 Run settle_and_hold(const Command& command, const char* name,
                     const VehicleConfig& executive = vehicle(ControlLaw::profile),
-                    const plant::PlantConfig& body = plant::tom_b()) {
+                    const plant::PlantConfig& body = plant::tom_b(), bool expect = true) {
   ClosedLoop loop(executive, body);
   Run run;
   for (int k = 0; k < settle_limit_cycles && run.settle_cycles < 0; ++k) {
     loop.cycle(command);
     if (loop.errors(command).within()) run.settle_cycles = k + 1;
   }
-  EXPECT_GE(run.settle_cycles, 0) << name << ": not within the band after 120 s";
-  for (int k = 0; k < hold_cycles; ++k) {
+  run.held = run.settle_cycles >= 0;
+  EXPECT_TRUE(run.held || !expect) << name << ": not within the band after 120 s";
+  for (int k = 0; k < hold_cycles && run.held; ++k) {
     loop.cycle(command);
     const auto e = loop.errors(command);
-    EXPECT_TRUE(e.within()) << name << ": out of the band " << k + 1 << " cycles into the hold: x "
+    run.held = e.within();
+    EXPECT_TRUE(e.within() || !expect) << name << ": out of the band " << k + 1 << " cycles into the hold: x "
                             << e.x << " m, y " << e.y << " m, yaw " << e.yaw / degree << " deg";
     run.worst_hold = {worse(run.worst_hold.x, e.x), worse(run.worst_hold.y, e.y),
                       worse(run.worst_hold.yaw, e.yaw)};
@@ -144,6 +149,52 @@ TEST(ClosedLoop, Chapter45RunSettlesAndHolds) {
   // A rest-to-rest 5 cm in t s needs a peak speed of at least 0.05 / t, given and taken back.
   EXPECT_GT(run.impulse, 2.0 * 1132.77 * 0.05 / (run.settle_cycles / double(cycles_per_second)));
   EXPECT_LT(run.impulse, 500.0);
+}
+
+VehicleConfig optimal(ControlLaw law = ControlLaw::profile) {
+  auto c = vehicle(law);
+  c.allocation = ThrusterAllocation::optimal;
+  return c;
+}
+
+// The plant with the jet of `channel` stuck off.
+plant::PlantConfig without_jet(int channel) {
+  auto body = plant::tom_b();
+  std::erase_if(body.thrusters, [&](const plant::Thruster& t) { return t.channel == channel; });
+  return body;
+}
+
+// The ch. 4.5 run with the optimal allocator: the same pass bands and settling time on about
+// half the firings. On this frictionless plant the impulse is what the moves need (124.5 N s
+// against the tables' 120.1: docs/onboard.md, "The optimal allocator").
+TEST(ClosedLoop, TheOptimalAllocatorSettlesAsFastOnFewerFirings) {
+  const auto table = settle_and_hold(position(0.05, 30.0 * degree), "ch. 4.5 run, tables");
+  const auto lp = settle_and_hold(position(0.05, 30.0 * degree), "ch. 4.5 run, optimal",
+                                  optimal());
+  EXPECT_TRUE(lp.held);
+  EXPECT_LE(lp.settle_cycles, table.settle_cycles * 11 / 10);
+  EXPECT_LT(lp.firings, table.firings * 7 / 10);
+  EXPECT_LT(lp.impulse, table.impulse * 1.1);
+}
+
+// Any one of the 24 jets stuck off from the start, the executive told so (failed_jets): the
+// optimal allocator still settles and holds; the table logic, which fires the jet anyway,
+// fails for at least one.
+TEST(ClosedLoop, WithAnyOneJetFailedTheOptimalAllocatorStillHolds) {
+  int table_failures = 0;
+  for (int channel = 1; channel <= 24; ++channel) {
+    auto c = optimal();
+    c.failed_jets = std::uint64_t{1} << (channel - 1);
+    const auto name = "jet " + std::to_string(channel) + " failed";
+    const auto lp = settle_and_hold(position(0.05, 30.0 * degree), (name + ", optimal").c_str(), c,
+                                    without_jet(channel));
+    EXPECT_TRUE(lp.held) << name;
+    const auto table = settle_and_hold(position(0.05, 30.0 * degree), (name + ", tables").c_str(),
+                                       vehicle(ControlLaw::profile), without_jet(channel), false);
+    table_failures += table.held ? 0 : 1;
+  }
+  std::printf("the table logic failed the hold with %d of the 24 jets failed\n", table_failures);
+  EXPECT_GT(table_failures, 0);
 }
 
 TEST(ClosedLoop, PureTranslationSettlesAndHolds) {

@@ -75,6 +75,9 @@ enum class ExecutiveFlag : std::int16_t { ok = 0, not_ready = 1, hardware_failur
 // +/-20 in, pitch to +/-20 degrees).
 inline constexpr std::uint16_t z_clamped = 1U << 0;
 inline constexpr std::uint16_t pitch_clamped = 1U << 1;
+// Not a limit: one or more jets are known stuck off and the allocator leaves them out
+// (onboard::Telemetry::failed_jets).
+inline constexpr std::uint16_t jets_failed = 1U << 2;
 
 // Why the executive left every actuator safe this cycle (onboard::Hold, in its order).
 enum class HoldCause : std::uint16_t {
@@ -84,6 +87,7 @@ enum class HoldCause : std::uint16_t {
   non_finite = 3,        // a NaN or infinite command, reading or intermediate value
   not_ready = 4,         // a device had no reading at the deadline (FLAG 1)
   hardware_failure = 5,  // a device failed (FLAG -1)
+  jets_failed = 6,       // the jets still working cannot push and turn the base every way
 };
 
 struct Telemetry {

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "flatfloor/command.hpp"
+#include "flatfloor/onboard/allocation.hpp"
 #include "flatfloor/onboard/devices.hpp"
 #include "flatfloor/onboard/state.hpp"
 #include "flatfloor/onboard/update.hpp"
@@ -29,7 +30,8 @@ enum class Hold : std::uint8_t {
   link_watchdog,   // no valid command for K major cycles
   non_finite,      // a NaN or infinite command, reading or intermediate value
   not_ready,       // a device had no reading at the deadline (FLAG 1)
-  hardware_failure // a device failed (FLAG -1): aborted for good
+  hardware_failure, // a device failed (FLAG -1): aborted for good
+  jets_failed      // the jets still working cannot push and turn the base every way
 };
 
 struct Telemetry {
@@ -44,6 +46,7 @@ struct Telemetry {
                                     // than 0, 1, 2, or an ACE firing it cannot fire
   std::uint32_t non_finite = 0;     // cycles held for a NaN or inf, since start
   std::uint32_t not_ready = 0;      // cycles with a device not ready, since start
+  std::uint64_t failed_jets = 0;    // bit k: JETBUF channel k + 1 is known stuck off
 };
 
 class Executive {
@@ -58,6 +61,11 @@ class Executive {
   // off, every DAC at zero.
   static void go_home(Devices& devices);
 
+  // A jet found stuck off (by an operator, or a load the counter node did not count): the
+  // optimal allocator leaves it out from the next cycle on, and the telemetry lists it.
+  // `channel` 1..40; others are ignored.
+  void mark_jet_failed(int channel);
+
   // True after a hardware failure: the program must stop and exit non-zero.
   bool aborted() const { return aborted_; }
   const VehicleState& state() const { return state_; }
@@ -71,6 +79,7 @@ class Executive {
   Telemetry finish(Telemetry telemetry, Hold hold, Devices& devices);
 
   VehicleConfig config_;
+  Allocator allocator_;
   VehicleState state_;
   Readings readings_;
   bool seeded_ = false;

@@ -82,6 +82,11 @@ void fill_firing_table(FiringTable& table, SidePair pair, int thrusters_per_side
 // FIRE/LDBUF: the jet buffer of both tables (channels not in a table stay zero).
 JetBuffer jet_buffer(const FiringTable& x_table, const FiringTable& y_table);
 
+// THRSTR before CTRLW: what the control law asks of the jets this cycle, body x and y impulse
+// (N s) and the yaw angular impulse (N m s). Any NaN in the inputs propagates to the result.
+Eigen::Vector3d body_demand(const VehicleState& state, const CommandValues& command,
+                            const VehicleConfig& c);
+
 // THRSTR up to CTRLW: the impulses that drive yaw, x and y to the command (position mode, with
 // the config's control law) or halve their rate errors (rate mode). Any NaN in the inputs
 // propagates to the result.

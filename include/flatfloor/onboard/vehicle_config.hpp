@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -30,6 +31,11 @@ enum class RateSource { navigation, inertial };
 // whatever the speed there) or a speed profile that arrives at rest (docs/onboard.md, "Closed
 // loop and the control law").
 enum class ControlLaw { report, profile };
+
+// The stage after the control law that chooses the jets: the report's firing tables (CTRLW,
+// CHECK, TABLE) or the minimum-propellant allocator (allocation.hpp; docs/onboard.md, "The
+// optimal allocator").
+enum class ThrusterAllocation { table, optimal };
 
 struct VehicleConfig {
   // ---- INITOM.DAT, in its record order ----
@@ -90,6 +96,13 @@ struct VehicleConfig {
   // INITOM.DAT has no such record: true, TOM-B's.
   bool inertial_node = true;
   ControlLaw control_law = ControlLaw::profile;
+  ThrusterAllocation allocation = ThrusterAllocation::table;
+  // s: the shortest firing a valve makes (the optimal allocator rounds a shorter one to none or
+  // to this); 0 to 1 major cycle.
+  double min_on_time = 0.002;
+  // The jets known stuck off (bit k: JETBUF channel k + 1, each in a firing table): the optimal
+  // allocator never fires them. The table logic cannot leave a jet out.
+  std::uint64_t failed_jets = 0;
 
   bool operator==(const VehicleConfig&) const = default;
 };

@@ -19,10 +19,13 @@ namespace flatfloor::plant {
 //   dac-dies       the DAC node is dead: no heartbeat, no answers, its outputs de-energised
 //   nav-lost       the navigation node reports "no fix"
 //   counters-dead  the down-counter node is dead: no heartbeat, no answers, every valve closed
-enum class FaultKind { dac_dies, nav_lost, counters_dead };
+//   jet-off:N      the jet of JETBUF channel N (1..40) is stuck off: its valve stays closed while
+//                  the node counts its loads as any other
+enum class FaultKind { dac_dies, nav_lost, counters_dead, jet_off };
 struct FaultSpec {
   FaultKind kind = FaultKind::dac_dies;
   double time = 0.0;  // s
+  int channel = 0;    // jet_off: the JETBUF channel
 };
 // Throws std::invalid_argument naming the text and what was expected.
 FaultSpec parse_fault(const std::string& text);
@@ -56,6 +59,7 @@ enum class EventCode {
   counters_dead = 5,  // value: the fault's time, s
   saturation = 6,     // a channel began to saturate; value: 0 gyro, 1 accel x, 2 accel y,
                       // 3 nav x, 4 nav y, 5 nav heading
+  jet_off = 7,        // value: the channel
 };
 
 // The command-line options of flatfloor-plant, into `options`.

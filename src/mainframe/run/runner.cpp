@@ -29,6 +29,7 @@ const char* to_string(link::HoldCause hold) {
     case link::HoldCause::non_finite: return "non-finite value";
     case link::HoldCause::not_ready: return "not ready";
     case link::HoldCause::hardware_failure: return "hardware failure";
+    case link::HoldCause::jets_failed: return "too many jets failed";
   }
   return "?";
 }

@@ -65,6 +65,7 @@ link::HoldCause link_hold(Hold hold) {
     case Hold::non_finite: return link::HoldCause::non_finite;
     case Hold::not_ready: return link::HoldCause::not_ready;
     case Hold::hardware_failure: return link::HoldCause::hardware_failure;
+    case Hold::jets_failed: return link::HoldCause::jets_failed;
   }
   return link::HoldCause::hardware_failure;
 }
@@ -130,7 +131,8 @@ link::Telemetry downlink_telemetry(const Telemetry& telemetry, std::uint64_t ove
   t.major_cycle = telemetry.major_cycle;
   t.overruns = static_cast<std::uint16_t>(std::min<std::uint64_t>(overruns, 65535));
   t.uplink = uplink;
-  t.limited = link_limited(telemetry.limited);
+  t.limited = static_cast<std::uint16_t>(link_limited(telemetry.limited) |
+                                         (telemetry.failed_jets != 0 ? link::jets_failed : 0));
   t.hold = link_hold(telemetry.hold);
   return t;
 }

@@ -32,6 +32,7 @@ EventCode event_of(FaultKind kind) {
     case FaultKind::dac_dies: return EventCode::dac_dies;
     case FaultKind::nav_lost: return EventCode::nav_lost;
     case FaultKind::counters_dead: return EventCode::counters_dead;
+    case FaultKind::jet_off: return EventCode::jet_off;
   }
   return EventCode::dac_dies;
 }
@@ -99,8 +100,12 @@ void PlantRun::apply_faults() {
         nav_lost_ = true;
         nodes_.navigation().lose_fix();
         break;
+      case FaultKind::jet_off:
+        jets_off_ |= std::uint64_t{1} << (faults_[i].channel - 1);
+        break;
     }
-    log_.event(log_base_ns_ + now_ns_, event_of(faults_[i].kind), faults_[i].time);
+    log_.event(log_base_ns_ + now_ns_, event_of(faults_[i].kind),
+               faults_[i].kind == FaultKind::jet_off ? faults_[i].channel : faults_[i].time);
   }
 }
 
@@ -130,7 +135,10 @@ void PlantRun::note_saturation(const std::array<bool, 3>& saturated, std::size_t
 void PlantRun::integrate_ticks(std::int64_t ticks, bool cycle_start) {
   apply_faults();
   log_actuators(cycle_start);
-  dynamics_.follow(counters_dead_ ? CounterLoads{} : nodes_.counters().remaining());
+  auto loads = counters_dead_ ? CounterLoads{} : nodes_.counters().remaining();
+  for (std::size_t k = 0; k < loads.size(); ++k)
+    if ((jets_off_ >> k) & 1U) loads[k] = 0;  // a stuck valve: the node counts, nothing fires
+  dynamics_.follow(loads);
   dynamics_.set_dacs(dacs_dead_ ? DacLoads{} : nodes_.dacs().output());
   const auto before = dynamics_.motors().position;
   dynamics_.advance_ticks(ticks);

@@ -85,6 +85,7 @@ class PlantRun {
   bool dacs_dead_ = false;
   bool counters_dead_ = false;
   bool nav_lost_ = false;
+  std::uint64_t jets_off_ = 0;  // bit k: the jet of channel k + 1 is stuck off
 
   std::int64_t now_ns_ = 0;
   std::int64_t span_ = 0;  // the open span of the current cycle

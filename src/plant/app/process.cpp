@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <csignal>
 #include <fstream>
@@ -199,6 +200,7 @@ const char* to_string(FaultKind kind) {
     case FaultKind::dac_dies: return "dac-dies";
     case FaultKind::nav_lost: return "nav-lost";
     case FaultKind::counters_dead: return "counters-dead";
+    case FaultKind::jet_off: return "jet-off";
   }
   return "?";
 }
@@ -206,8 +208,8 @@ const char* to_string(FaultKind kind) {
 FaultSpec parse_fault(const std::string& text) {
   const auto expected = [&](const std::string& what) {
     return std::invalid_argument(fmt::format(
-        "--fault {}: expected KIND@T, KIND one of dac-dies, nav-lost, counters-dead and T a time "
-        "in s >= 0; {}",
+        "--fault {}: expected KIND@T, KIND one of dac-dies, nav-lost, counters-dead, jet-off:N "
+        "(N a JETBUF channel 1..40) and T a time in s >= 0; {}",
         text, what));
   };
   const auto at = text.find('@');
@@ -220,6 +222,13 @@ FaultSpec parse_fault(const std::string& text) {
     f.kind = FaultKind::nav_lost;
   } else if (kind == "counters-dead") {
     f.kind = FaultKind::counters_dead;
+  } else if (kind.starts_with("jet-off:")) {
+    f.kind = FaultKind::jet_off;
+    const auto channel = kind.substr(8);
+    const auto [end, ec] = std::from_chars(channel.data(), channel.data() + channel.size(), f.channel);
+    if (channel.empty() || ec != std::errc() || end != channel.data() + channel.size() ||
+        f.channel < 1 || f.channel > 40)
+      throw expected(fmt::format("'{}' is not a JETBUF channel 1..40", channel));
   } else {
     throw expected(fmt::format("'{}' is not a kind", kind));
   }
@@ -248,7 +257,7 @@ void add_options(CLI::App& app, ProcessOptions& o) {
                  "NAME:IN_FD:OUT_FD: a lockstep follower, ticked in the order given");
   app.add_option("--can-input", o.can_input,
                  "lockstep: the total of the host's CAN frames to wait for, e.g. onboard.can_tx");
-  app.add_option("--fault", o.faults, "KIND@T: dac-dies, nav-lost or counters-dead from T s on");
+  app.add_option("--fault", o.faults, "KIND@T: dac-dies, nav-lost, counters-dead or jet-off:N from T s on");
   app.add_option("--summary-json", o.summary_json, "write the run's figures here as JSON");
   app.add_option("--initial", o.initial, "X,Y,YAW: TOM-B's start, m, m, rad (replaces the config's)")
       ->delimiter(',');

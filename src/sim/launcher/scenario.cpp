@@ -176,9 +176,19 @@ Fault parse_fault(const fs::path& file, const toml::node& node, double duration)
   f.kind = f.text.substr(0, at);
   // flatfloor-plant --fault's kinds (docs/plant.md): a typo is the scenario's error, not a plant
   // that refuses to start.
-  if (f.kind != "dac-dies" && f.kind != "nav-lost" && f.kind != "counters-dead")
+  const auto jet = [](const std::string& kind) {
+    if (!kind.starts_with("jet-off:")) return false;
+    int channel = 0;
+    const char* first = kind.data() + 8;
+    const char* last = kind.data() + kind.size();
+    const auto [stop, ec] = std::from_chars(first, last, channel);
+    return ec == std::errc() && stop == last && first != last &&
+           channel >= 1 && channel <= 40;
+  };
+  if (f.kind != "dac-dies" && f.kind != "nav-lost" && f.kind != "counters-dead" && !jet(f.kind))
     throw ConfigError(fmt::format("{}: plant.faults: \"{}\": unknown fault '{}' (expected "
-                                  "dac-dies, nav-lost or counters-dead)",
+                                  "dac-dies, nav-lost, counters-dead or jet-off:N, N a JETBUF "
+                                  "channel 1..40)",
                                   where, f.text, f.kind));
   return f;
 }
