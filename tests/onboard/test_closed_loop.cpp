@@ -229,6 +229,9 @@ TEST(ClosedLoop, TheVehicleOfChapter44StillSettles) {
   const auto run = settle_and_hold(position(0.05, 30.0 * degree), "ch. 4.4 effects",
                                    vehicle(ControlLaw::profile), body);
   EXPECT_LE(run.settle_cycles, 60 * cycles_per_second);
+  const auto lp = settle_and_hold(position(0.05, 30.0 * degree), "ch. 4.4 effects, optimal",
+                                  optimal(), body);
+  EXPECT_LE(lp.settle_cycles, 60 * cycles_per_second);
 }
 
 TEST(ClosedLoop, TableOneOnesVehicleWithItsOwnDataSettles) {

@@ -33,7 +33,7 @@ TEST(ShippedScenarios, EveryOneLoads) {
     EXPECT_FALSE(s.description.empty());
     ++count;
   }
-  EXPECT_EQ(count, 10);
+  EXPECT_EQ(count, 11);
 }
 
 TEST(ShippedScenarios, HoldIsChapter45ThroughTheDelayedLink) {
@@ -250,7 +250,13 @@ TEST_F(ScenarioErrors, Plant) {
 
   EXPECT_THAT(error_of(tests::replaced(text, "faults = [\"dac-dies@5\"]", "faults = [\"dac-die@5\"]")),
               HasSubstr(": plant.faults: \"dac-die@5\": unknown fault 'dac-die' (expected dac-dies, "
-                        "nav-lost or counters-dead)"));
+                        "nav-lost, counters-dead or jet-off:N, N a JETBUF channel 1..40)"));
+  EXPECT_THAT(error_of(tests::replaced(text, "faults = [\"dac-dies@5\"]", "faults = [\"jet-off:41@5\"]")),
+              HasSubstr("unknown fault 'jet-off:41'"));
+  EXPECT_THAT(error_of(tests::replaced(text, "faults = [\"dac-dies@5\"]", "faults = [\"jet-off@5\"]")),
+              HasSubstr("unknown fault 'jet-off'"));
+  EXPECT_NO_THROW(load_scenario(write("jet.toml", tests::replaced(text, "faults = [\"dac-dies@5\"]",
+                                                                  "faults = [\"jet-off:7@5\"]"))));
 
   const auto file = write("s.toml", tests::replaced(text, "faults = [\"dac-dies@5\"]",
                                                     "initial_position = [1.0, -2]\n"

@@ -118,6 +118,16 @@ TEST_F(Scenarios, LinkCutDuringTheApproachStopsEveryThrusterThenResumes) {
   EXPECT_EQ(first_after->second, 2.0) << "at " << first_after->first << " s";
 }
 
+// Jet 1 stuck off in the plant from the start, the executive told so: the optimal allocator
+// works without it and the hold passes as the hold does.
+TEST_F(Scenarios, HoldWithAJetFailedPassesOnTheOptimalAllocator) {
+  const auto run = run_flatfloor("hold-jet-failed", dir_);
+  expect_all_passed(run, dir_);
+  EXPECT_EQ(run.summary["outcome"], "complete");
+  EXPECT_LE(run.summary["worst_after_settling"]["position_m"].get<double>(), 0.005);
+  EXPECT_LE(run.summary["worst_after_settling"]["yaw_deg"].get<double>(), 0.5);
+}
+
 TEST_F(Scenarios, DacDiesAbortsWithMinus99AndEveryThrusterOff) {
   const auto run = run_flatfloor("dac-dies", dir_);
   expect_all_passed(run, dir_);
