@@ -120,7 +120,8 @@ Run settle_and_hold(const Command& command, const char* name,
   // Every firing ends within its major cycle (CHECK, NMTHR), so the plant's impulse is each
   // loaded count's tick of thrust, and every channel the telemetry counted reached the plant.
   const auto& plant = loop.plant().config();
-  if (plant.thrust_drop_factor == 1.0) {
+  // (Not where a jet of the plant is missing: its loads fire nothing.)
+  if (plant.thrust_drop_factor == 1.0 && plant.thrusters.size() == plant::tom_b().thrusters.size()) {
     EXPECT_NEAR(run.impulse, loop.counts_loaded() * plant.counter_tick * plant.thrust, 1e-6);
   }
   EXPECT_EQ(run.firings, loop.plant().firings());

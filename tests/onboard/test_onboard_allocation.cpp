@@ -42,5 +42,25 @@ TEST(MajorCycle, AllocatesNothingAfterConstruction) {
   EXPECT_LE(vehicle.journal.size(), 1000u);
 }
 
+// The optimal allocator's cycle too (allocation = "optimal"), a jet marked failed on the way.
+TEST(MajorCycle, TheOptimalAllocatorAllocatesNothingEither) {
+  testing::FakeVehicle vehicle;
+  vehicle.journal.reserve(1000);
+  auto config = testing::simple_vehicle();
+  config.allocation = ThrusterAllocation::optimal;
+  Executive executive(config);
+  Command command;
+  command.x = 0.15;
+  command.yaw = 0.3;
+  command.z = 0.7;
+  const long before = allocations.load();
+  for (int k = 0; k < 50; ++k) {
+    vehicle.navigation.fix.x = 0.001 * k;
+    if (k == 20) executive.mark_jet_failed(1);
+    executive.major_cycle(&command, vehicle.devices);
+  }
+  EXPECT_EQ(allocations.load() - before, 0);
+}
+
 }  // namespace
 }  // namespace flatfloor::onboard
