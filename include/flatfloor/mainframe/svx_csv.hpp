@@ -3,7 +3,7 @@
 //
 // States: the header line `s1,s2,...,s14`, then one state vector per line, S(1)..S(14) in the
 // report's order (ch. 3.1). Commands: the header `cmd_yaw,cmd_x,cmd_y,cmd_z,cmd_pitch,cmd_roll,
-// cmd_mode`, reals with 17 significant digits (they read back to the same double), the mode 0 or 1.
+// cmd_mode`, reals in the shortest form that reads back as the same double, the mode 0 or 1.
 // A trailing carriage return on a line is ignored; spaces or tabs around a field are not allowed.
 
 #include <filesystem>

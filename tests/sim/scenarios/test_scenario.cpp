@@ -33,7 +33,7 @@ TEST(ShippedScenarios, EveryOneLoads) {
     EXPECT_FALSE(s.description.empty());
     ++count;
   }
-  EXPECT_EQ(count, 11);
+  EXPECT_EQ(count, 12);
 }
 
 TEST(ShippedScenarios, HoldIsChapter45ThroughTheDelayedLink) {
