@@ -13,6 +13,7 @@ packages=(
   clang libclang-rt-14-dev
   qemu-system-x86 busybox-static can-utils kmod cpio xz-utils iproute2 python3 python3-matplotlib
   g++-aarch64-linux-gnu qemu-user googletest
+  systemd  # systemd-analyze verify, for the board's unit (tests/onboard/board_install.sh)
 )
 
 missing=()

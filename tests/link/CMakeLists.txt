@@ -1,6 +1,8 @@
 flatfloor_test(test_link_codec SOURCES test_codec.cpp DEPS flatfloor_link LABELS unit)
 flatfloor_test(test_link_corruption SOURCES test_corruption.cpp DEPS flatfloor_link LABELS unit)
 flatfloor_test(test_can_bus SOURCES test_can_bus.cpp DEPS flatfloor_can LABELS unit)
+# SocketCAN's optional options, decided against a stand-in setsockopt (no kernel CAN needed).
+flatfloor_test(test_socket_options SOURCES test_socket_options.cpp DEPS flatfloor_can LABELS unit)
 flatfloor_test(test_isotp SOURCES test_isotp.cpp DEPS flatfloor_link LABELS unit)
 flatfloor_test(test_link_roundtrip SOURCES test_roundtrip.cpp DEPS flatfloor_link LABELS unit)
 target_link_libraries(test_link_roundtrip PRIVATE util)

@@ -1,8 +1,11 @@
 // The SocketCAN Bus on real kernel CAN: vcan0 and vcan1, natively where the kernel has them, else
 // inside tests/rig/vcan-run. Without AF_CAN every test FAILS, saying so: a suite that skips
-// silently would pass without testing anything. Registered with the ctest label "vcan".
+// silently would pass without testing anything. A test whose subject is an option the kernel (or
+// qemu-user, running the aarch64 build) lacks is skipped, naming the option and its cost: the bus
+// opens without it (socket_options.hpp). Registered with the ctest label "vcan".
 //
 //   tests/rig/vcan-run build/bin/test_socketcan
+//   tests/rig/vcan-run ctest --test-dir build-aarch64 -L vcan    # the vehicle's build, qemu-aarch64
 
 #include <gtest/gtest.h>
 #include <linux/can.h>
@@ -26,6 +29,16 @@ namespace flatfloor::can {
 namespace {
 
 using namespace std::chrono_literals;
+
+// The bus's report of `option`, if this kernel lacks it.
+const MissingOption* missing(const SocketCanBus& bus, const std::string& option) {
+  for (const auto& m : bus.missing_options())
+    if (m.option == option) return &m;
+  return nullptr;
+}
+
+#define SKIP_WITHOUT(bus, option)                                                        \
+  if (const auto* m = missing(bus, option)) GTEST_SKIP() << describe(*m, "vcan0")
 
 Frame data_frame(std::uint32_t id, bool extended = false, bool remote = false) {
   Frame f;
@@ -66,7 +79,10 @@ class SocketCan : public ::testing::Test {
 };
 
 TEST_F(SocketCan, SendsAndReceivesEveryFrameKindWithKernelTimestamps) {
-  const auto before = std::chrono::system_clock::now().time_since_epoch();
+  if (missing(*rx, "SO_TIMESTAMPNS")) SKIP_WITHOUT(*rx, "SO_TIMESTAMP");
+  // Microseconds where only SO_TIMESTAMP is there.
+  const auto before = std::chrono::floor<std::chrono::microseconds>(
+      std::chrono::system_clock::now().time_since_epoch());
   const std::vector<Frame> sent = {data_frame(0x123), data_frame(0x1ABCDEF0, true),
                                    data_frame(0x124, false, true)};
   for (const Frame& f : sent) ASSERT_EQ(tx->send(f), SendStatus::sent);
@@ -137,6 +153,7 @@ TEST_F(SocketCan, InvertedAndEmptyFilters) {
 
 TEST_F(SocketCan, ErrorFramesAreDeliveredByMaskAndDecoded) {
   rx->set_error_mask(error_class::controller | error_class::bus_off);
+  SKIP_WITHOUT(*rx, "CAN_RAW_ERR_FILTER");
   const Filter none_of_the_data{0x7FF, eff_flag | rtr_flag | sff_mask};
   rx->set_filters(std::span<const Filter>(&none_of_the_data, 1));
   // A controller's report, forged from a raw socket as can-utils' cansend would.
@@ -162,6 +179,7 @@ TEST_F(SocketCan, ErrorFramesAreDeliveredByMaskAndDecoded) {
 }
 
 TEST_F(SocketCan, ReceiveQueueOverflowIsCounted) {
+  SKIP_WITHOUT(*rx, "SO_RXQ_OVFL");
   rx->set_receive_buffer(1);  // the kernel's minimum: a few frames
   constexpr std::uint64_t burst = 2000;
   for (std::uint64_t i = 0; i < burst; ++i) {
@@ -299,6 +317,21 @@ TEST_F(SocketCan, IsoTpLinkFrameCrossesTheKernelBus) {
   }
   EXPECT_EQ(got, pdu);
   EXPECT_EQ(mainframe.counters().sent, 1U);
+}
+
+// The rig's kernel has every option; qemu-user lacks some, and the bus opens all the same and says
+// which (each once, with its cost).
+TEST_F(SocketCan, MissingOptionsAreReportedNotFatal) {
+  rx->set_filters({});
+  rx->set_error_mask(error_class::all);
+  for (const auto& m : rx->missing_options()) {
+    std::printf("%s\n", describe(m, "vcan0").c_str());
+    EXPECT_FALSE(m.reason.empty());
+    EXPECT_FALSE(m.cost.empty());
+  }
+#if defined(__x86_64__)
+  EXPECT_TRUE(rx->missing_options().empty()) << "the host build runs on the rig's own kernel";
+#endif
 }
 
 TEST(SocketCanOpen, UnknownInterfaceIsAClearError) {

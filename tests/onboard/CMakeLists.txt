@@ -26,3 +26,8 @@ flatfloor_test(test_onboard_lockstep SOURCES test_onboard_lockstep.cpp
 target_link_libraries(test_onboard_lockstep PRIVATE util)
 flatfloor_test(test_onboard_device_log SOURCES test_onboard_device_log.cpp
                DEPS flatfloor_onboard_runner flatfloor_log LABELS unit)
+# The board's install: the systemd unit verified, its command line's configs checked by the
+# program itself (--check-config); the vehicle's build runs it under its emulator.
+add_test(NAME board_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/board_install.sh
+         ${CMAKE_BINARY_DIR} ${CMAKE_CROSSCOMPILING_EMULATOR})
+set_tests_properties(board_install PROPERTIES LABELS unit)

@@ -157,6 +157,10 @@ LinkRunReport run_on_link(const LinkRun& run, std::ostream& progress);
 // Anything else in it is a std::runtime_error: the launcher never deletes what it did not write.
 void prepare_run_dir(const std::filesystem::path& dir, std::ostream& progress);
 
+// --onboard-program's words (split at spaces; no quoting), the first made a path to an
+// executable through PATH when it names none. std::invalid_argument saying what is wrong.
+std::vector<std::string> program_words(const std::string& command);
+
 // The bus for one run: the scenario's (or the override's) interface, or for "udp" a loopback
 // multicast group on a UDP port the kernel has just handed out, so that runs at the same time
 // never share a bus.

@@ -52,6 +52,10 @@ struct OnboardSection {
   std::filesystem::path calibration;  // optional: a calibration fragment over it
   // optional: flatfloor-calib's sensor fragment, given to flatfloor-onboard --calibration
   std::filesystem::path sensors;
+  // optional (flatfloor run --onboard-program): the command, word by word, that runs
+  // flatfloor-onboard, e.g. the vehicle's aarch64 build under qemu-aarch64; empty: the
+  // flatfloor-onboard beside the launcher.
+  std::vector<std::string> program;
 };
 
 // "kind@T", as flatfloor-plant --fault takes it: "dac-dies@30.0". The plant is the judge of

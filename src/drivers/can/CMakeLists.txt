@@ -4,4 +4,5 @@ flatfloor_library(flatfloor_can
     error_frame.cpp
     frame.cpp
     loopback.cpp
+    socket_options.cpp
     socketcan.cpp)

@@ -8,9 +8,12 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <iostream>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 namespace flatfloor::can {
@@ -71,10 +74,8 @@ SocketCanBus::SocketCanBus(const std::string& interface) : interface_(interface)
     }
     std::strncpy(request.ifr_name, interface.c_str(), sizeof request.ifr_name - 1);
     if (ioctl(fd_, SIOCGIFINDEX, &request) != 0) fail(interface, "ioctl(SIOCGIFINDEX)");
-    const int on = 1;
-    set_option(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on, interface, "setsockopt(SO_RXQ_OVFL)");
-    set_option(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on, interface,
-               "setsockopt(SO_TIMESTAMPNS)");
+    const auto options = set_receive_options(setter(), interface);
+    for (const auto& m : options.missing) note(m);
     sockaddr_can address{};
     address.can_family = AF_CAN;
     address.can_ifindex = request.ifr_ifindex;
@@ -108,54 +109,108 @@ SendStatus SocketCanBus::send(const Frame& frame) {
   return SendStatus::busy;
 }
 
-std::optional<Frame> SocketCanBus::receive() {
-  can_frame in{};
-  iovec io{&in, sizeof in};
-  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))];
-  msghdr message{};
-  message.msg_iov = &io;
-  message.msg_iovlen = 1;
-  message.msg_control = control;
-  message.msg_controllen = sizeof control;
-  const ssize_t n = recvmsg(fd_, &message, MSG_DONTWAIT);
-  if (n != static_cast<ssize_t>(sizeof in)) return std::nullopt;
-  Frame frame = from_kernel(in);
-  for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {
-    if (c->cmsg_level != SOL_SOCKET) continue;
-    if (c->cmsg_type == SO_TIMESTAMPNS) {
-      timespec stamp{};
-      std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
-      frame.timestamp = std::chrono::seconds(stamp.tv_sec) + std::chrono::nanoseconds(stamp.tv_nsec);
-    } else if (c->cmsg_type == SO_RXQ_OVFL) {
-      std::uint32_t drops = 0;
-      std::memcpy(&drops, CMSG_DATA(c), sizeof drops);
-      // The kernel's counter is cumulative and wraps at 2^32; the difference counts new drops.
-      counters_.rx_dropped += static_cast<std::uint32_t>(drops - kernel_drops_);
-      kernel_drops_ = drops;
+std::optional<Frame> SocketCanBus::next() {
+  for (;;) {
+    can_frame in{};
+    iovec io{&in, sizeof in};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))];
+    msghdr message{};
+    message.msg_iov = &io;
+    message.msg_iovlen = 1;
+    message.msg_control = control;
+    message.msg_controllen = sizeof control;
+    const ssize_t n = recvmsg(fd_, &message, MSG_DONTWAIT);
+    if (n != static_cast<ssize_t>(sizeof in)) return std::nullopt;
+    Frame frame = from_kernel(in);
+    for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {
+      if (c->cmsg_level != SOL_SOCKET) continue;
+      if (c->cmsg_type == SO_TIMESTAMPNS) {
+        timespec stamp{};
+        std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
+        frame.timestamp = std::chrono::seconds(stamp.tv_sec) + std::chrono::nanoseconds(stamp.tv_nsec);
+      } else if (c->cmsg_type == SO_TIMESTAMP) {
+        timeval stamp{};
+        std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
+        frame.timestamp = std::chrono::seconds(stamp.tv_sec) + std::chrono::microseconds(stamp.tv_usec);
+      } else if (c->cmsg_type == SO_RXQ_OVFL) {
+        std::uint32_t drops = 0;
+        std::memcpy(&drops, CMSG_DATA(c), sizeof drops);
+        // The kernel's counter is cumulative and wraps at 2^32; the difference counts new drops.
+        counters_.rx_dropped += static_cast<std::uint32_t>(drops - kernel_drops_);
+        kernel_drops_ = drops;
+      }
     }
+    // Error frames answer to the error mask, not to the filters (as in the kernel).
+    if (filter_here_ && !frame.error &&
+        std::none_of(filters_.begin(), filters_.end(),
+                     [&](const Filter& f) { return matches(f, frame); }))
+      continue;
+    return frame;
   }
+}
+
+std::optional<Frame> SocketCanBus::receive() {
+  std::optional<Frame> frame = std::exchange(ready_, std::nullopt);
+  if (!frame) frame = next();
+  if (!frame) return std::nullopt;
   ++counters_.received;
-  if (frame.error) ++counters_.error_frames;
+  if (frame->error) ++counters_.error_frames;
   return frame;
 }
 
 bool SocketCanBus::wait_readable(std::chrono::milliseconds timeout) {
-  return wait_for(fd_, POLLIN, timeout);
+  if (!filter_here_) return wait_for(fd_, POLLIN, timeout);
+  // A readable socket may hold only frames the filters drop: ready only with a wanted one.
+  const auto give_up = std::chrono::steady_clock::now() + timeout;
+  while (!ready_) {
+    ready_ = next();
+    if (ready_) break;
+    const auto left =
+        std::chrono::ceil<std::chrono::milliseconds>(give_up - std::chrono::steady_clock::now());
+    if (left.count() <= 0 || !wait_for(fd_, POLLIN, left)) return false;
+  }
+  return true;
 }
 
 void SocketCanBus::set_filters(std::span<const Filter> filters) {
   std::vector<can_filter> kernel;
   kernel.reserve(filters.size());
   for (const Filter& f : filters) kernel.push_back(can_filter{f.id, f.mask});
-  set_option(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, kernel.data(),
-             static_cast<socklen_t>(kernel.size() * sizeof(can_filter)), interface_,
-             "setsockopt(CAN_RAW_FILTER)");
+  filters_.assign(filters.begin(), filters.end());
+  const auto missing = set_optional(
+      setter(),
+      SOL_CAN_RAW, CAN_RAW_FILTER, kernel.data(),
+      static_cast<socklen_t>(kernel.size() * sizeof(can_filter)), "CAN_RAW_FILTER",
+      "the receive filters are applied in the program: every frame on the bus is copied to this "
+      "socket (more CPU, and its receive queue fills sooner)",
+      interface_);
+  if (missing) note(*missing);
+  filter_here_ = missing.has_value();
 }
 
 void SocketCanBus::set_error_mask(std::uint32_t mask) {
   const can_err_mask_t kernel = mask & CAN_ERR_MASK;
-  set_option(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &kernel, sizeof kernel, interface_,
-             "setsockopt(CAN_RAW_ERR_FILTER)");
+  const auto missing = set_optional(
+      setter(),
+      SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &kernel, sizeof kernel, "CAN_RAW_ERR_FILTER",
+      "no error frames are received: a bus-off or error-passive controller is not reported as "
+      "such; a bus that is off still ends the run as lost heartbeats (FLAG -1 within 3 major "
+      "cycles) or failed sends",
+      interface_);
+  if (missing) note(*missing);
+}
+
+SetOption SocketCanBus::setter() const {
+  return [fd = fd_](int level, int name, const void* value, socklen_t size) {
+    return setsockopt(fd, level, name, value, size) == 0 ? 0 : errno;
+  };
+}
+
+void SocketCanBus::note(const MissingOption& missing) {
+  for (const auto& m : missing_)
+    if (m.option == missing.option) return;
+  missing_.push_back(missing);
+  std::cerr << describe(missing, interface_) << '\n';
 }
 
 BusCounters SocketCanBus::counters() const { return counters_; }

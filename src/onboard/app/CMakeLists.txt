@@ -24,3 +24,12 @@ if(TARGET flatfloor_can_udp)
 endif()
 flatfloor_executable(flatfloor-onboard-latency SOURCES latency_main.cpp
   DEPS flatfloor_onboard_runner CLI11::CLI11)
+
+# The board's install, where config/systemd/flatfloor-onboard.service looks: the program under the
+# prefix (/usr/local by default), the vehicle data, the board's link file and the unit in /etc. A
+# staging tree is DESTDIR=TREE cmake --install BUILD (tests/onboard/board_install.sh).
+install(TARGETS flatfloor-onboard RUNTIME DESTINATION bin)
+install(FILES ${PROJECT_SOURCE_DIR}/config/vehicle.toml ${PROJECT_SOURCE_DIR}/config/board/link.toml
+        DESTINATION /etc/flatfloor)
+install(FILES ${PROJECT_SOURCE_DIR}/config/systemd/flatfloor-onboard.service
+        DESTINATION /etc/systemd/system)

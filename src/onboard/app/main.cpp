@@ -1,6 +1,7 @@
 // flatfloor-onboard: TOM-B's executive on the vehicle (docs/onboard.md). Loads the vehicle data
 // and the link config, opens the devices and the link, applies the real-time settings asked for,
-// and hands over to run_onboard.
+// and hands over to run_onboard. --check-config stops after the loading and checking, and says
+// what would run.
 
 #include <csignal>
 
@@ -15,6 +16,7 @@
 #include <thread>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
 #include "device_factory.hpp"
 #include "flatfloor/can/socketcan.hpp"
@@ -50,7 +52,35 @@ struct Options {
   std::string log;             // the device log (docs/onboard.md, "The device log")
   std::string lockstep;        // NAME:IN_FD:OUT_FD
   std::string lockstep_input;  // the peer total that feeds the link
+  bool check_config = false;
 };
+
+// --check-config's account of the run the options and files describe, nothing opened.
+void say_what_would_run(const Options& o, const VehicleConfig& vehicle,
+                        const link::LinkConfig& link_config, const std::string& link_source) {
+  std::cout << fmt::format("flatfloor-onboard: the configuration is valid; it would run:\n");
+  std::cout << fmt::format("  vehicle data  {}{}: DOF {}, major cycle {} s, UL {}, UA {}\n",
+                           o.config, o.calibration.empty() ? "" : " with " + o.calibration,
+                           vehicle.dof, vehicle.major_cycle, vehicle.ul, vehicle.ua);
+  const std::string link_path =
+      o.transport == "serial"
+          ? fmt::format("serial {} at {} baud", link_config.serial.device, link_config.serial.baud)
+          : fmt::format("ISO-TP on CAN {}", link_config.can.interface);
+  std::cout << fmt::format("  link          {} ({}), major cycle {} ms\n", link_path, link_source,
+                           link_config.major_cycle_ms);
+  std::cout << fmt::format(
+      "  devices       {} on {}{}\n", o.devices, o.devices_interface,
+      o.lockstep.empty() ? fmt::format(", waiting up to {} s for the nodes' heartbeats",
+                                       o.devices_timeout)
+                         : std::string(", in lockstep"));
+  std::string realtime;
+  if (o.realtime.cpu) realtime += fmt::format("CPU {}, ", *o.realtime.cpu);
+  if (o.realtime.lock_memory) realtime += "mlockall, ";
+  if (o.realtime.fifo_priority) realtime += fmt::format("SCHED_FIFO {}, ", *o.realtime.fifo_priority);
+  std::cout << "  real time     "
+            << (realtime.empty() ? "none asked" : realtime.substr(0, realtime.size() - 2)) << '\n';
+  if (!o.log.empty()) std::cout << "  device log    " << o.log << '\n';
+}
 
 // Lockstep: the executive runs on its own thread against the plant's clock while this one
 // answers the plant's ticks (docs/simulation.md).
@@ -138,6 +168,10 @@ int run(const Options& o) {
       return 2;
     }
     budget.heartbeat_periods = *o.heartbeat_timeout / vehicle.major_cycle;
+  }
+  if (o.check_config) {
+    say_what_would_run(o, vehicle, link_config, link_source);
+    return 0;
   }
   const auto devices = make_devices(o.devices, o.devices_interface, vehicle, clock, budget);
   if (auto refused = apply_realtime(o.realtime)) {
@@ -239,7 +273,16 @@ int main(int argc, char** argv) {
                                            "pipes (docs/simulation.md)");
   app.add_option("--lockstep-input", o.lockstep_input, "with --lockstep: the peer total that "
                                                        "feeds the link, e.g. mainframe.link_tx");
-  CLI11_PARSE(app, argc, argv);
+  app.add_flag("--check-config", o.check_config, "load and check the files and options, say "
+                                               "what would run and exit (0: valid, 2: not), "
+                                               "opening nothing");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11's own exit for --help is 0; every other parse error (a missing --config file among
+    // them) is a bad command line.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   try {
     return run(o);
   } catch (const std::exception& e) {

@@ -13,7 +13,9 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <cstdlib>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "flatfloor/link/serial_port.hpp"
@@ -334,8 +336,11 @@ std::vector<ProcessSpec> plan(const Scenario& s, const Wiring& w, const fs::path
 
   // With a calibration fragment the vehicle config is the run's own merged copy.
   const auto vehicle = s.onboard.calibration.empty() ? s.onboard.vehicle : run_dir / "vehicle.toml";
-  ProcessSpec onboard{"onboard", bin_dir / "flatfloor-onboard", {"--config", vehicle.string()}, {}};
+  ProcessSpec onboard{"onboard", bin_dir / "flatfloor-onboard", {}, {}};
+  if (const auto& p = s.onboard.program; !p.empty())
+    onboard = ProcessSpec{"onboard", p.front(), {p.begin() + 1, p.end()}, {}};
   auto& oa = onboard.args;
+  oa.insert(oa.end(), {"--config", vehicle.string()});
   if (!link_config.empty()) oa.insert(oa.end(), {"--link-config", link_config});
   oa.insert(oa.end(), {"--device", vehicle_device, "--devices-interface", w.bus, "--log",
                        (run_dir / "onboard.fflog").string()});
@@ -436,6 +441,29 @@ void prepare_run_dir(const fs::path& dir, std::ostream& progress) {
   progress << fmt::format("flatfloor: clearing {} (the previous run's {} files)\n", dir.string(),
                           entries.size());
   for (const auto& e : entries) fs::remove_all(e);
+}
+
+std::vector<std::string> program_words(const std::string& command) {
+  std::vector<std::string> words;
+  std::istringstream in(command);
+  for (std::string w; in >> w;) words.push_back(w);
+  if (words.empty()) throw std::invalid_argument("--onboard-program: empty");
+  auto& program = words.front();
+  if (program.find('/') == std::string::npos) {
+    const char* path = std::getenv("PATH");
+    std::istringstream dirs(path ? path : "");
+    std::string found;
+    for (std::string d; found.empty() && std::getline(dirs, d, ':');)
+      if (!d.empty() && access((fs::path(d) / program).c_str(), X_OK) == 0)
+        found = (fs::path(d) / program).string();
+    if (found.empty())
+      throw std::invalid_argument(fmt::format("--onboard-program: {} is not on PATH", program));
+    program = found;
+  } else if (access(program.c_str(), X_OK) != 0) {
+    throw std::invalid_argument(
+        fmt::format("--onboard-program: cannot run {}: {}", program, std::strerror(errno)));
+  }
+  return words;
 }
 
 std::string choose_bus(const std::string& requested) {

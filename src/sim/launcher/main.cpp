@@ -1,5 +1,6 @@
 // flatfloor: the closed loop's launcher (docs/scenarios.md).
 //   run SCENARIO [--summary-json FILE] [--out DIR] [--bus SPEC] [--sensors FRAGMENT] [--no-plots]
+//       [--onboard-program COMMAND]
 //   ace PLAN [--scenario BASE] [--out DIR] [--bus SPEC] [--reposition S] [--no-plots]
 //   ace PLAN --link DEVICE [--link-config FILE] [--vehicle FILE] [--out DIR] [--reposition S]
 //   log csv LOG DIR
@@ -54,7 +55,8 @@ std::optional<sim::RunReport> launch(const char* command, const sim::Scenario& s
 }
 
 int run(const std::string& scenario_file, const std::string& summary_json, const std::string& out,
-        const std::string& bus, const std::string& sensors, bool plots) {
+        const std::string& bus, const std::string& sensors, const std::string& onboard_program,
+        bool plots) {
   sim::Scenario scenario;
   try {
     scenario = sim::load_scenario(scenario_file);
@@ -63,7 +65,8 @@ int run(const std::string& scenario_file, const std::string& summary_json, const
         throw flatfloor::config::ConfigError("--sensors " + sensors + ": no such file");
       scenario.onboard.sensors = sensors;
     }
-  } catch (const flatfloor::config::ConfigError& e) {
+    if (!onboard_program.empty()) scenario.onboard.program = sim::program_words(onboard_program);
+  } catch (const std::exception& e) {
     std::cerr << "flatfloor run: " << e.what() << '\n';
     return exit_bad_input;
   }
@@ -211,6 +214,11 @@ int main(int argc, char** argv) {
   std::string sensors;
   run_cmd->add_option("--sensors", sensors, "flatfloor-calib's --fragment for the executive's "
                                             "sensors instead of the scenario's [onboard] sensors");
+  std::string onboard_program;
+  run_cmd->add_option("--onboard-program", onboard_program,
+                      "the command that runs flatfloor-onboard instead of the one beside this "
+                      "program, its words split at spaces, e.g. \"qemu-aarch64 -L "
+                      "/usr/aarch64-linux-gnu build-aarch64/bin/flatfloor-onboard\"");
 
   std::string plan, base = "config/ace/base.toml";
   double reposition = 40.0;
@@ -250,7 +258,8 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : exit_bad_input;
   }
-  if (run_cmd->parsed()) return run(scenario, summary_json, out, bus, sensors, !no_plots);
+  if (run_cmd->parsed())
+    return run(scenario, summary_json, out, bus, sensors, onboard_program, !no_plots);
   if (ace_cmd->parsed() && !link_device.empty())
     return ace_on_link(plan, vehicle, link_device, link_config, out, reposition);
   if (ace_cmd->parsed()) return ace(plan, base, out, bus, reposition, !no_plots);

@@ -34,9 +34,14 @@ flatfloor_test(test_ace_vehicle_vcan SOURCES test_ace_vehicle.cpp
 target_compile_definitions(test_ace_vehicle_vcan PRIVATE FLATFLOOR_ACE_VCAN=1)
 add_dependencies(test_ace_vehicle flatfloor-calib ${loop_programs})
 add_dependencies(test_ace_vehicle_vcan flatfloor-calib ${loop_programs})
-# The hold over kernel CAN: only inside the vcan rig.
+# The hold over kernel CAN: only inside the vcan rig; there also with the vehicle's build's
+# flatfloor-onboard (tools/aarch64-test.sh makes it) under qemu-aarch64.
+set(FLATFLOOR_AARCH64_BUILD_DIR ${PROJECT_SOURCE_DIR}/build-aarch64 CACHE PATH
+    "The vehicle's build (tools/aarch64-test.sh), whose flatfloor-onboard the rig's hold flies")
 flatfloor_test(test_scenario_vcan SOURCES test_scenario_vcan.cpp DEPS nlohmann_json::nlohmann_json
                LABELS vcan)
+target_compile_definitions(test_scenario_vcan PRIVATE
+  FLATFLOOR_AARCH64_ONBOARD="${FLATFLOOR_AARCH64_BUILD_DIR}/bin/flatfloor-onboard")
 add_dependencies(test_scenario_runs ${loop_programs})
 add_dependencies(test_ace_run ${loop_programs})
 add_dependencies(test_scenario_vcan ${loop_programs})

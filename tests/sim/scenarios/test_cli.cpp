@@ -43,6 +43,10 @@ TEST_F(Cli, BadOptionsAreExit2) {
   EXPECT_EQ(run({"fly"}), 2);
   EXPECT_EQ(run({"run", FLATFLOOR_SOURCE_DIR "/config/scenarios/hold.toml", "--bus", "can 0"}), 2);
   EXPECT_THAT(output(), HasSubstr("--bus can 0: expected udp, udp:GROUP:PORT or a CAN interface"));
+  EXPECT_EQ(run({"run", FLATFLOOR_SOURCE_DIR "/config/scenarios/hold.toml", "--onboard-program",
+                 "no-such-program-flatfloor -x"}),
+            2);
+  EXPECT_THAT(output(), HasSubstr("--onboard-program: no-such-program-flatfloor is not on PATH"));
 }
 
 TEST_F(Cli, ARunFolderHoldingOtherFilesIsRefused) {

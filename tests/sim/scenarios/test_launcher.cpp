@@ -9,7 +9,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <stdexcept>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -99,6 +101,41 @@ TEST(Plan, DirectLinkHandScriptAndFaults) {
   EXPECT_THAT(mainframe, ::testing::Contains("--hand"));
   EXPECT_THAT(mainframe, ::testing::Contains((scenarios / "mainframe/pitch.toml").string()));
   EXPECT_THAT(args_of(specs, "plant"), ::testing::Contains("5,0,0")) << "--initial x,y,yaw";
+}
+
+// --onboard-program: another command runs the onboard (the vehicle's build under qemu-aarch64),
+// with the same options after its own words.
+TEST(Plan, TheOnboardProgramIsTheCommandGiven) {
+  auto s = load_scenario(scenarios / "hold.toml");
+  const auto usual = args_of(plan(s, fake_wiring(true, followers(s)), "/run", "/bin/ff"), "onboard");
+  s.onboard.program = {"/usr/bin/qemu-aarch64", "-L", "/usr/aarch64-linux-gnu", "b/flatfloor-onboard"};
+  const auto specs = plan(s, fake_wiring(true, followers(s)), "/run", "/bin/ff");
+  const auto onboard = std::find_if(specs.begin(), specs.end(),
+                                    [](const ProcessSpec& p) { return p.name == "onboard"; });
+  ASSERT_NE(onboard, specs.end());
+  EXPECT_EQ(onboard->program, "/usr/bin/qemu-aarch64");
+  std::vector<std::string> expected = {"-L", "/usr/aarch64-linux-gnu", "b/flatfloor-onboard"};
+  expected.insert(expected.end(), usual.begin(), usual.end());
+  EXPECT_EQ(onboard->args, expected);
+  EXPECT_EQ(specs[0].program, "/bin/ff/flatfloor-plant") << "only the onboard's is replaced";
+}
+
+TEST(ProgramWords, SplitsAtSpacesAndFindsTheProgramOnPath) {
+  const auto words = program_words("  sh  -c   true ");
+  ASSERT_EQ(words.size(), 3U);
+  EXPECT_EQ(fs::path(words[0]).filename(), "sh");
+  EXPECT_TRUE(fs::path(words[0]).is_absolute()) << words[0];
+  EXPECT_EQ(words[1], "-c");
+  EXPECT_EQ(words[2], "true");
+  EXPECT_EQ(program_words("/bin/sh x")[0], "/bin/sh");
+  for (const char* bad : {"", "   ", "no-such-program-flatfloor", "/no/such/flatfloor-onboard"}) {
+    try {
+      program_words(bad);
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), HasSubstr("--onboard-program")) << bad;
+    }
+  }
 }
 
 TEST(Plan, RealTimeHasNoLockstep) {
