@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <set>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "run_flatfloor.hpp"
 #include "temp_dir.hpp"
@@ -37,6 +40,16 @@ nlohmann::json figures(nlohmann::json summary) {
   return summary;
 }
 
+std::string sorted_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  std::sort(lines.begin(), lines.end());
+  std::string out;
+  for (const auto& line : lines) out += line + '\n';
+  return out;
+}
+
 std::set<std::string> csv_files(const fs::path& run) {
   std::set<std::string> names;
   for (const auto& e : fs::directory_iterator(run / "csv")) names.insert(e.path().filename().string());
@@ -63,9 +76,17 @@ TEST_F(ScenariosOnVcan, TheVehicleBuildFliesTheHoldAsTheHostBuildDoes) {
   const auto names = csv_files(host.out);
   EXPECT_EQ(csv_files(vehicle.out), names);
   EXPECT_TRUE(names.contains("plant.state.csv")) << "the plant's true state";
-  for (const auto& name : names)
-    EXPECT_TRUE(tests::read_text(vehicle.out / "csv" / name) == tests::read_text(host.out / "csv" / name))
+  for (const auto& name : names) {
+    // The plant's record of the bus: frames from independent senders (the executive, the plant's
+    // own nodes) at one simulated instant reach its monitor in the kernel's order, which the
+    // processes' speed decides. The same frames at the same simulated times, in any order there.
+    const auto read = [&](const fs::path& run) {
+      const auto text = tests::read_text(run / "csv" / name);
+      return name == "can.csv" ? sorted_lines(text) : text;
+    };
+    EXPECT_TRUE(read(vehicle.out) == read(host.out))
         << "csv/" << name << " differs between the two builds' flights";
+  }
 }
 
 }  // namespace
