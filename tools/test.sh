@@ -26,7 +26,8 @@ tests/rig/check.sh
 # 600 s (docs/vcan-rig.md, Timings).
 FLATFLOOR_RIG_TIMEOUT=1800 tests/rig/vcan-run
 step "vcan rig: the vehicle's build's SocketCAN suite under qemu-aarch64"
-FLATFLOOR_BUILD_DIR=build-aarch64 tests/rig/vcan-run
+# Every test program starts under qemu-aarch64 inside TCG: about 20 s each, 4 minutes in all.
+FLATFLOOR_RIG_TIMEOUT=1200 FLATFLOOR_BUILD_DIR=build-aarch64 tests/rig/vcan-run
 tests/rig/vcan-run tests/rig/isotp-interop.sh build
 
 step "fuzzers, bounded run over the checked-in corpus"
