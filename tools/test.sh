@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Every test: installs what is missing, builds with warnings as errors and runs the whole suite:
-# the host tests, the SocketCAN tests and can-utils interop inside the vcan rig (real kernel CAN
-# in a qemu guest), the onboard unit tests built for aarch64 and run under qemu-aarch64, a bounded
-# run of each libFuzzer target, and the unit tests again under AddressSanitizer + UBSan.
+# the host tests, the onboard unit tests built for aarch64 and run under qemu-aarch64, then inside
+# the vcan rig (real kernel CAN in a qemu guest) the SocketCAN tests of both builds, the hold
+# flown by the vehicle's aarch64 flatfloor-onboard against the host build's, and can-utils
+# interop, a bounded run of each libFuzzer target, and the unit tests again under
+# AddressSanitizer + UBSan.
 #
 # The stages run one after another: the rig's real-time flights and the host's real-time tests
 # judge a guest and processes on a 2-core machine, and a compile beside them (even at a lower
@@ -34,10 +36,11 @@ step "build (warnings are errors)" tools/build.sh build
 
 failed=0
 step "tests on the host" ctest --test-dir build --output-on-failure -j"$(nproc)" -LE vcan || failed=1
-step "vcan rig: the self-test, the SocketCAN suite, ISO-TP interop (one boot), exit status (one)" \
-  tests/rig/check.sh build || failed=1
+# Before the rig: its hold flight flies build-aarch64's flatfloor-onboard.
 step "the vehicle's build: onboard unit tests cross-compiled for aarch64, run under qemu-aarch64" \
   tools/aarch64-test.sh || failed=1
+step "vcan rig: the self-test, both builds' SocketCAN suites, ISO-TP interop (one boot), exit status (one)" \
+  tests/rig/check.sh build build-aarch64 || failed=1
 step "fuzzers, bounded run over the checked-in corpus" tools/fuzz-smoke.sh || failed=1
 step "build with AddressSanitizer + UBSan" \
   tools/build.sh build-asan -DFLATFLOOR_SANITIZE=ON -DFLATFLOOR_BENCHMARKS=OFF || failed=1

@@ -7,14 +7,17 @@
 #     status comes back out as it is, and the output with it.
 # No boot of its own for `false` (status 1): boot 2 proves that a non-zero status comes out as it
 # is. Where the host has vcan, vcan-run runs them natively instead.
-#   tests/rig/check.sh [BUILD_DIR]       (default BUILD_DIR: build)
+#   tests/rig/check.sh [BUILD_DIR [AARCH64_BUILD_DIR]]   (default BUILD_DIR: build; the vcan suite's
+#   hold by the vehicle's binary needs build-aarch64, tools/aarch64-test.sh)
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd -P)
 run=$here/vcan-run
 build=${1:-build}
-# The suites' boot runs for minutes (the real-time flights among the vcan tests).
-export FLATFLOOR_RIG_TIMEOUT=${FLATFLOOR_RIG_TIMEOUT:-1800}
+aarch64_build=${2:-}
+# The suites' boot runs for minutes (the real-time flights among the vcan tests, two holds under
+# TCG, one of them with the onboard under qemu-aarch64 too, and the aarch64 suite's 4 minutes).
+export FLATFLOOR_RIG_TIMEOUT=${FLATFLOOR_RIG_TIMEOUT:-2700}
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 
@@ -39,7 +42,7 @@ expect() {
 }
 
 project=$(cd "$here/../.." && pwd -P)
-expect suites 0 'selftest: 7 passed, 0 failed' tests/rig/suites.sh "$build"
+expect suites 0 'selftest: 7 passed, 0 failed' tests/rig/suites.sh "$build" $aarch64_build
 # Inside, COMMAND runs in the project's folder, and says so; its status 42 must come back out.
 # shellcheck disable=SC2016 # $PWD is the guest's, expanded inside
 expect nonzero-exit 42 "rig-output in $project" bash -c 'echo "rig-output in $PWD"; exit 42'

@@ -182,6 +182,10 @@ inline constexpr const char* run_lock_file = "run.lock";
 // never deletes what it did not write. The folder stays claimed while the result lives.
 [[nodiscard]] Held prepare_run_dir(const std::filesystem::path& dir, std::ostream& progress);
 
+// --onboard-program's words (split at spaces; no quoting), the first made a path to an
+// executable through PATH when it names none. std::invalid_argument saying what is wrong.
+std::vector<std::string> program_words(const std::string& command);
+
 // The bus for one run: the scenario's (or the override's) interface, or for "udp" a loopback
 // multicast group on a UDP port the kernel has just handed out. `hold` keeps 127.0.0.1 bound on
 // that port while the run lives, so no other run is handed it (docs/udp-bus.md).

@@ -58,6 +58,10 @@ TEST_F(Cli, BadOptionsAreExit2) {
     EXPECT_EQ(run({"ace", FLATFLOOR_SOURCE_DIR "/config/ace/plan.toml", option, ""}), 2);
     EXPECT_THAT(output(), HasSubstr("expected a value, not an empty string"));
   }
+  EXPECT_EQ(run({"run", FLATFLOOR_SOURCE_DIR "/config/scenarios/hold.toml", "--onboard-program",
+                 "no-such-program-flatfloor -x"}),
+            2);
+  EXPECT_THAT(output(), HasSubstr("--onboard-program: no-such-program-flatfloor is not on PATH"));
 }
 
 TEST_F(Cli, ARunFolderHoldingOtherFilesIsRefused) {
