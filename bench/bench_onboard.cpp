@@ -17,8 +17,8 @@ using namespace flatfloor::onboard;
 
 // The ch. 4.5 run's command, +5 cm along x and a 30 degree yaw, with the vehicle held at the
 // origin by the fakes: every cycle plans and loads thrusters and drives the motors.
-void BM_MajorCycleFiring(benchmark::State& state) {
-  Executive executive{VehicleConfig{}};
+void fly_firing_cycles(benchmark::State& state, const VehicleConfig& config) {
+  Executive executive{config};
   testing::FakeVehicle vehicle;
   Command command;
   command.x = 0.05;
@@ -34,26 +34,15 @@ void BM_MajorCycleFiring(benchmark::State& state) {
   state.counters["channels_fired"] = last.thrusters_fired;
   state.counters["hold"] = static_cast<double>(last.hold);
 }
+
+void BM_MajorCycleFiring(benchmark::State& state) { fly_firing_cycles(state, VehicleConfig{}); }
 BENCHMARK(BM_MajorCycleFiring)->Unit(benchmark::kMicrosecond);
 
 // The same with the optimal allocator (allocation = "optimal").
 void BM_MajorCycleFiringOptimal(benchmark::State& state) {
   VehicleConfig config;
   config.allocation = ThrusterAllocation::optimal;
-  Executive executive{config};
-  testing::FakeVehicle vehicle;
-  Command command;
-  command.x = 0.05;
-  command.yaw = 30.0 * 3.14159265358979323846 / 180.0;
-  command.z = 0.1;
-  Telemetry last;
-  for (auto _ : state) {
-    vehicle.journal.clear();
-    last = executive.major_cycle(&command, vehicle.devices);
-    benchmark::DoNotOptimize(last);
-  }
-  state.counters["channels_fired"] = last.thrusters_fired;
-  state.counters["hold"] = static_cast<double>(last.hold);
+  fly_firing_cycles(state, config);
 }
 BENCHMARK(BM_MajorCycleFiringOptimal)->Unit(benchmark::kMicrosecond);
 

@@ -105,35 +105,6 @@ TEST_F(MainframeCli, RealsAreInTheShortestFormThatReadsBack) {
   EXPECT_EQ(second[13], "1");
 }
 
-// Every field of a 200-cycle run read back with strtod has the library's value bit for bit
-// (the sign of a zero included).
-TEST_F(MainframeCli, EveryCsvFieldReadsBackBitIdentical) {
-  const auto hand = source_dir / "config/hand/demo.dat";
-  const auto csv = dir_ / "out.csv";
-  ASSERT_EQ(run("simulate --hand " + hand.string() + " --csv " + csv.string() +
-                " --orbit-rate 0.001183776").status, 0);
-  namespace mf = flatfloor::mainframe;
-  mf::MainframeConfig config;
-  config.orbit_rate = 0.001183776;
-  const auto expected = mf::simulate(config, mf::read_hand_file(hand));
-  const auto rows = lines_of(read_text(csv));
-  ASSERT_EQ(rows.size(), expected.size() + 1);
-  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
-  for (std::size_t k = 0; k < expected.size(); ++k) {
-    const auto fields = split(rows[k + 1]);
-    ASSERT_EQ(fields.size(), 22u);
-    const auto& e = expected[k];
-    std::vector<double> want{e.t};
-    for (double s : e.state.to_array()) want.push_back(s);
-    for (double c : {e.command.yaw, e.command.x, e.command.y, e.command.z, e.command.pitch,
-                     e.command.roll})
-      want.push_back(c);
-    for (std::size_t i = 0; i < want.size(); ++i)
-      ASSERT_EQ(bits(std::strtod(fields[i].c_str(), nullptr)), bits(want[i]))
-          << "row " << k << " field " << i << ": '" << fields[i] << "'";
-  }
-}
-
 TEST_F(MainframeCli, DatConfigAndIntegratorChoicesAllRun) {
   const auto hand = source_dir / "config/hand/demo.dat";
   for (const std::string& source : {"--dat " + (source_dir / "config/report").string(),
@@ -306,8 +277,11 @@ TEST_F(MainframeCli, EveryCsvFieldIsTheLibrarysRunRowKAfterKMajorCycles) {
     for (double c : {e.command.yaw, e.command.x, e.command.y, e.command.z, e.command.pitch,
                      e.command.roll})
       want.push_back(c);
+    // Bit for bit, the sign of a zero included: the shortest form reads back as the same double.
     for (std::size_t i = 0; i < want.size(); ++i)
-      EXPECT_EQ(std::strtod(fields[i].c_str(), nullptr), want[i]) << "row " << k << " field " << i;
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(std::strtod(fields[i].c_str(), nullptr)),
+                std::bit_cast<std::uint64_t>(want[i]))
+          << "row " << k << " field " << i << ": '" << fields[i] << "'";
     EXPECT_EQ(fields[21], std::to_string(static_cast<int>(e.command.mode)));
   }
 }
