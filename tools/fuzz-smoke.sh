@@ -1,21 +1,19 @@
 #!/usr/bin/env bash
-# Builds the link's libFuzzer targets with clang, AddressSanitizer and UndefinedBehaviorSanitizer in
-# build-fuzz/, and runs each one for a bounded time over its checked-in seed corpus
-# (tests/fuzz/corpus/<target>/). New inputs go to a scratch folder: the checked-in corpus stays as
-# it is. Exit status: non-zero if a target crashed, leaked or hit undefined behaviour.
+# Runs each of the link's libFuzzer targets (clang, AddressSanitizer and UndefinedBehaviorSanitizer:
+# the sanitizer build's tree, tools/sanitize-build.sh, which it builds them in) for a bounded time
+# over its checked-in seed corpus (tests/fuzz/corpus/<target>/). New inputs go to a scratch folder:
+# the checked-in corpus stays as it is. Exit status: non-zero if a target crashed, leaked or hit
+# undefined behaviour.
 #   tools/fuzz-smoke.sh                    20 s per target
 #   FLATFLOOR_FUZZ_SECONDS=3600 tools/fuzz-smoke.sh    the long run (docs/protocol.md)
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd -P)
-build=$root/build-fuzz
+build=${FLATFLOOR_SANITIZE_BUILD_DIR:-$root/build-sanitize}
 seconds=${FLATFLOOR_FUZZ_SECONDS:-20}
 targets=(fuzz_serial fuzz_frame fuzz_isotp fuzz_candump)
 
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DFLATFLOOR_FUZZERS=ON -DBUILD_TESTING=ON -DFLATFLOOR_BENCHMARKS=OFF \
-  "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" >/dev/null
-cmake --build "$build" -j2 --target "${targets[@]}"
+FLATFLOOR_SANITIZE_BUILD_DIR=$build "$root/tools/sanitize-build.sh" --target "${targets[@]}"
 
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT

@@ -3,8 +3,8 @@
 # the host tests, the onboard unit tests built for aarch64 and run under qemu-aarch64, then inside
 # the vcan rig (real kernel CAN in a qemu guest) the SocketCAN tests of both builds, the hold
 # flown by the vehicle's aarch64 flatfloor-onboard against the host build's, and can-utils
-# interop, a bounded run of each libFuzzer target, and the unit tests again under
-# AddressSanitizer + UBSan.
+# interop; then in one clang tree with AddressSanitizer + UBSan, a bounded run of each libFuzzer
+# target and the unit tests again.
 #
 # The stages run one after another: the rig's real-time flights and the host's real-time tests
 # judge a guest and processes on a 2-core machine, and a compile beside them (even at a lower
@@ -41,11 +41,11 @@ step "the vehicle's build: onboard unit tests cross-compiled for aarch64, run un
   tools/aarch64-test.sh || failed=1
 step "vcan rig: the self-test, both builds' SocketCAN suites, ISO-TP interop (one boot), exit status (one)" \
   tests/rig/check.sh build build-aarch64 || failed=1
+step "sanitizer build (clang, AddressSanitizer + UBSan): the unit tests and the fuzzers" \
+  tools/sanitize-build.sh || failed=1
 step "fuzzers, bounded run over the checked-in corpus" tools/fuzz-smoke.sh || failed=1
-step "build with AddressSanitizer + UBSan" \
-  tools/build.sh build-asan -DFLATFLOOR_SANITIZE=ON -DFLATFLOOR_BENCHMARKS=OFF || failed=1
 step "unit tests under the sanitizers" \
-  ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -L unit || failed=1
+  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" -L unit || failed=1
 
 t=$((SECONDS - all_start))
 printf '\n=== stage times\n'

@@ -21,7 +21,7 @@ set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64 -L /usr/aarch64-linux-gnu)
 # Libraries come from the cross sysroot only; programs (the build's tools) from the host. Eigen
 # and CLI11 are header-only and their package configs (in /usr/share) are the host's: their
 # headers do not depend on the architecture. fmt and toml++ ship configs for the host's
-# architecture only, which import x86-64 libraries: header-only-packages.cmake stands in for them.
+# architecture only, which import x86-64 libraries: cmake/cross/packages.cmake stands in for them.
 set(CMAKE_FIND_ROOT_PATH /usr/aarch64-linux-gnu)
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)

@@ -17,11 +17,11 @@ flatfloor_library(flatfloor_link
     serial_port.cpp
     session.cpp
   DEPS flatfloor_types flatfloor_can flatfloor_crc32c)
-# Header-only fmt, and toml++ header-only through flatfloor_config, so that the link builds for
-# the vehicle as well (Debian's compiled fmt and toml++ are for the build host only).
-target_link_libraries(flatfloor_link PRIVATE fmt::fmt-header-only flatfloor_config)
+# fmt, and toml++ through flatfloor_config: both build for the vehicle as well (Debian's for the
+# host, cmake/cross/packages.cmake's in a cross build).
+target_link_libraries(flatfloor_link PRIVATE fmt::fmt flatfloor_config)
 
 flatfloor_executable(flatfloor-link SOURCES tools/flatfloor_link.cpp DEPS flatfloor_link flatfloor_log
   CLI11::CLI11)
 flatfloor_executable(flatfloor-link-emu SOURCES tools/flatfloor_link_emu.cpp
-  DEPS flatfloor_link flatfloor_lockstep flatfloor_log CLI11::CLI11 fmt::fmt-header-only)
+  DEPS flatfloor_link flatfloor_lockstep flatfloor_log CLI11::CLI11 fmt::fmt)

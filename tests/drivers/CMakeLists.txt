@@ -9,7 +9,7 @@ flatfloor_test(test_device_protocol SOURCES test_protocol.cpp
   DEPS flatfloor_device_protocol LABELS unit)
 # The DBC check of a candump capture, run by tests/rig/drivers-candump.sh.
 flatfloor_executable(drivers-candump-check SOURCES candump_check.cpp
-  DEPS flatfloor_device_protocol flatfloor_link fmt::fmt-header-only)
+  DEPS flatfloor_device_protocol flatfloor_link fmt::fmt)
 # can-utils as an independent peer (kernel CAN: run by tests/rig/vcan-run with the vcan label).
 add_test(NAME drivers_cansend COMMAND ${PROJECT_SOURCE_DIR}/tests/rig/drivers-cansend.sh ${CMAKE_BINARY_DIR})
 add_test(NAME drivers_candump COMMAND ${PROJECT_SOURCE_DIR}/tests/rig/drivers-candump.sh ${CMAKE_BINARY_DIR})

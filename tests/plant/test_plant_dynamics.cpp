@@ -20,7 +20,6 @@ constexpr double m = 1132.77;
 constexpr double jzz = 452.95;
 constexpr double f = 13.345;
 constexpr double lx = 32 * 0.0254;
-constexpr double ly = 31 * 0.0254;
 constexpr std::int64_t cycle = 1000;  // ticks in a 0.1 s major cycle
 
 CounterLoads loads(std::initializer_list<std::pair<int, std::uint16_t>> channels) {

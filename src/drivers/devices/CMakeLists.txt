@@ -3,4 +3,4 @@
 flatfloor_library(flatfloor_drivers
   SOURCES device_network.cpp
   DEPS flatfloor_device_protocol flatfloor_can flatfloor_onboard_devices)
-target_link_libraries(flatfloor_drivers PRIVATE fmt::fmt-header-only)
+target_link_libraries(flatfloor_drivers PRIVATE fmt::fmt)

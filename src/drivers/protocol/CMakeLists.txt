@@ -3,4 +3,4 @@
 flatfloor_library(flatfloor_device_protocol
   SOURCES protocol.cpp
   DEPS flatfloor_can flatfloor_onboard_devices)
-target_link_libraries(flatfloor_device_protocol PRIVATE fmt::fmt-header-only)
+target_link_libraries(flatfloor_device_protocol PRIVATE fmt::fmt)

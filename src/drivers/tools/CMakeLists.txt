@@ -3,5 +3,5 @@
 if(NOT FLATFLOOR_ONBOARD_ONLY)
   flatfloor_executable(flatfloor-can-devices SOURCES flatfloor_can_devices.cpp
     DEPS flatfloor_device_protocol flatfloor_plant_nodes flatfloor_link flatfloor_log CLI11::CLI11
-         fmt::fmt-header-only)
+         fmt::fmt)
 endif()

@@ -1,6 +1,6 @@
 # The flatfloor-onboard program: its core (run_onboard, the link transports, the lockstep clock,
 # the real-time settings) as a library the tests drive in-process, and thin mains. Standard
-# library, Linux, Eigen, header-only fmt and the project's own code only, so that it builds for
+# library, Linux, Eigen, fmt and the project's own code only, so that it builds for
 # the vehicle's board (tools/aarch64-test.sh).
 flatfloor_library(flatfloor_onboard_runner
   SOURCES
@@ -11,11 +11,11 @@ flatfloor_library(flatfloor_onboard_runner
     realtime.cpp
     runner.cpp
   DEPS flatfloor_onboard flatfloor_link flatfloor_can flatfloor_lockstep flatfloor_log)
-target_link_libraries(flatfloor_onboard_runner PRIVATE fmt::fmt-header-only)
+target_link_libraries(flatfloor_onboard_runner PRIVATE fmt::fmt)
 
 flatfloor_executable(flatfloor-onboard SOURCES main.cpp device_factory.cpp
   DEPS flatfloor_onboard_runner flatfloor_drivers CLI11::CLI11)
-target_link_libraries(flatfloor-onboard PRIVATE fmt::fmt-header-only)
+target_link_libraries(flatfloor-onboard PRIVATE fmt::fmt)
 # The host build can run the devices on the simulation's userspace bus (udp:GROUP:PORT); the
 # vehicle's build (FLATFLOOR_ONBOARD_ONLY) has no such library, so SocketCAN is all it knows.
 if(TARGET flatfloor_can_udp)

@@ -9,6 +9,6 @@ flatfloor_library(flatfloor_plant_process
     run_log.cpp
   DEPS flatfloor_plant_dynamics flatfloor_plant_sensors flatfloor_plant_settings
        flatfloor_plant_nodes flatfloor_can_udp flatfloor_log flatfloor_lockstep CLI11::CLI11)
-target_link_libraries(flatfloor_plant_process PRIVATE fmt::fmt-header-only nlohmann_json::nlohmann_json)
+target_link_libraries(flatfloor_plant_process PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 
 flatfloor_executable(flatfloor-plant SOURCES main.cpp DEPS flatfloor_plant_process CLI11::CLI11)

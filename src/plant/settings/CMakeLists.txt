@@ -2,4 +2,4 @@
 flatfloor_library(flatfloor_plant_settings
   SOURCES settings.cpp
   DEPS flatfloor_plant_dynamics flatfloor_plant_sensors flatfloor_config)
-target_link_libraries(flatfloor_plant_settings PRIVATE fmt::fmt-header-only)
+target_link_libraries(flatfloor_plant_settings PRIVATE fmt::fmt)

@@ -107,7 +107,7 @@ class Summaries : public tests::TempDirTest {
         const auto& [t, x, yaw] = commands[i];
         const auto& cuts = scenario_.link.outages;
         if (std::any_of(cuts.begin(), cuts.end(),
-                        [&](const Outage& o) { return t >= o.start && t < o.end; }))
+                        [t = t](const Outage& o) { return t >= o.start && t < o.end; }))
           continue;
         const double at = taken_at_.empty() ? t + scenario_.link.delay : taken_at_[i];
         w.write(taken, ns(at), std::vector<double>{1, yaw, x, 0, 0, pitch, 0});
