@@ -123,7 +123,10 @@ Telemetry Executive::major_cycle(const Command* command, Devices& devices) {
   if (!have_command_) return finish(telemetry, Hold::no_command, devices);
   if (missed_commands_ >= config_.link_watchdog_cycles)
     return finish(telemetry, Hold::link_watchdog, devices);
-  return finish(telemetry, control(devices, telemetry), devices);
+  // control() fills telemetry, which finish() takes by value: the order of a call's arguments is
+  // unspecified (gcc ran control first, clang copied telemetry first and lost the cycle's firings).
+  const Hold hold = control(devices, telemetry);
+  return finish(telemetry, hold, devices);
 }
 
 // An ACE cycle has run since control (ace_firing turned the control law's thrusters off and
