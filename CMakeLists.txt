@@ -29,6 +29,7 @@ include(cmake/FlatfloorOptions.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 if(CMAKE_CROSSCOMPILING)
   include(cmake/cross/packages.cmake)
 else()

@@ -1,4 +1,5 @@
 flatfloor_test(test_log SOURCES test_log.cpp DEPS flatfloor_log flatfloor_link LABELS unit)
+flatfloor_test(test_log_queue SOURCES test_log_queue.cpp DEPS flatfloor_log LABELS unit)
 flatfloor_test(test_log_csv SOURCES test_log_csv.cpp DEPS flatfloor_log flatfloor_link LABELS unit)
 # Counting allocations replaces the global operator new, which the sanitizers own.
 if(NOT FLATFLOOR_SANITIZE)

@@ -39,8 +39,8 @@ void cycle(Writer& writer, StreamId state, StreamId counters, StreamId frames, i
   writer.flush();
 }
 
-TEST_F(RunLogAllocation, WriteAndFlushAllocateNothingOnceWarm) {
-  Writer writer((dir_ / "run.fflog").string(), "flatfloor-test");
+void expect_no_allocation_once_warm(const std::string& path, WriterOptions options) {
+  Writer writer(path, "flatfloor-test", options);
   StreamSpec state{"plant.state", {}, false};
   for (int c = 0; c < 11; ++c) state.columns.push_back({"v" + std::to_string(c), ""});
   StreamSpec counters{"plant.counters", {}, false};
@@ -53,11 +53,25 @@ TEST_F(RunLogAllocation, WriteAndFlushAllocateNothingOnceWarm) {
   const long before = allocations.load();
   for (int k = 10; k < 2010; ++k) cycle(writer, s, c, f, k);
   EXPECT_EQ(allocations.load() - before, 0);
+}
 
+TEST_F(RunLogAllocation, WriteAndFlushAllocateNothingOnceWarm) {
+  expect_no_allocation_once_warm((dir_ / "run.fflog").string(), {});
   // The counter does see the library's allocations (a reader's buffer, say).
   const long at_reader = allocations.load();
   Reader reader((dir_ / "run.fflog").string());
   EXPECT_GT(allocations.load(), at_reader);
+}
+
+// The writer's thread and its queue are made when the writer is; a flush only copies into it, and
+// a flush that finds the queue full (the small one, written faster than a disk takes it) drops
+// without allocating either.
+TEST_F(RunLogAllocation, AQueuedWritersFlushAllocatesNothing) {
+  using WhenFull = WriterOptions::WhenFull;
+  expect_no_allocation_once_warm((dir_ / "drop.fflog").string(), {8U << 20, WhenFull::drop});
+  expect_no_allocation_once_warm((dir_ / "small.fflog").string(),
+                                 {WriterOptions::min_queue_bytes, WhenFull::drop});
+  expect_no_allocation_once_warm((dir_ / "wait.fflog").string(), {1U << 20, WhenFull::wait});
 }
 
 }  // namespace

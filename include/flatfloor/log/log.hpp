@@ -4,8 +4,10 @@
 // stops at and reports. Self-describing: a stream is declared (name, columns with units, whether
 // its records carry raw bytes) before its first sample, so `flatfloor log csv` needs no schema.
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -33,19 +35,50 @@ struct StreamSpec {
 
 using StreamId = std::uint16_t;
 
+// Where the records go after flush(). By default flush() writes them itself (write(2) in the
+// caller's thread). With a queue, a thread of the writer's own writes them, so that a stalled
+// disk never stalls the caller's loop (the plant's and the executive's major cycle).
+struct WriterOptions {
+  std::size_t queue_bytes = 0;  // 0: no thread; else the queue's size (at least min_queue_bytes)
+  // A full queue (the disk has not kept up): drop the samples flush() was given, counted and
+  // recorded as the stream "log.dropped", and never wait (real time); or wait for room, so that
+  // the log stays whole and a lockstep run's logs the same bytes every time.
+  enum class WhenFull { drop, wait } when_full = WhenFull::drop;
+  static constexpr std::size_t min_queue_bytes = 64 * 1024;
+};
+
+// The options of a run log written from a major-cycle loop (the plant's, the executive's):
+// queued, 4 MiB (some 200 s of the plant's log, the larger, in real time); in lockstep waiting
+// for room, in real time dropping.
+inline WriterOptions loop_log_options(bool lockstep) {
+  return {4U << 20, lockstep ? WriterOptions::WhenFull::wait : WriterOptions::WhenFull::drop};
+}
+
+// Samples a queued writer dropped because its queue was full.
+struct Dropped {
+  std::uint64_t samples = 0;
+  std::uint64_t bytes = 0;  // their records' bytes
+};
+
 // Not thread-safe: one writer per producer, called from one thread.
 class Writer {
  public:
   // Creates `path` (an existing file is an error: a log is never overwritten) and writes the file
   // header naming `producer` (e.g. "flatfloor-plant"). Throws std::runtime_error naming the file.
-  Writer(const std::string& path, std::string_view producer);
-  ~Writer();  // flushes; an error then goes to stderr (a destructor cannot throw)
+  Writer(const std::string& path, std::string_view producer, WriterOptions options = {});
+  // The same into `fd`, open for writing (a pipe, a socket, a file), which the writer then owns;
+  // `name` names it in messages.
+  Writer(int fd, const std::string& name, std::string_view producer, WriterOptions options = {});
+  // Flushes; an error then goes to stderr (a destructor cannot throw). A queued writer waits at
+  // most close_timeout for the disk to take the queue, then says on stderr what is lost.
+  ~Writer();
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
   // Declares a stream (a record in the file); throws std::invalid_argument for a duplicate name,
   // no columns, duplicate column names, or a name or unit docs/log.md does not allow (a stream
-  // name is a file name: letters, digits, '.', '_', '-', not starting with '.').
+  // name is a file name: letters, digits, '.', '_', '-', not starting with '.'; "log.dropped" is
+  // the writer's own).
   StreamId declare(const StreamSpec& spec);
   // One sample at t_ns (simulation time in lockstep, CLOCK_MONOTONIC in real time). Throws
   // std::invalid_argument if values.size() differs from the stream's columns, or bytes are given
@@ -54,19 +87,37 @@ class Writer {
   // the caller forgets; an I/O error then throws std::runtime_error as flush() does.
   void write(StreamId stream, std::int64_t t_ns, std::span<const double> values,
              std::span<const std::uint8_t> bytes = {});
-  // Writes what is buffered to the file (once a major cycle, and at exit); throws on an I/O error.
-  // What the kernel did not take stays buffered, so a later flush() continues the file exactly.
+  // Writes what is buffered to the file, or into the queue (once a major cycle, and at exit);
+  // throws on an I/O error (a queued writer: the error its thread met). What the kernel did not
+  // take stays buffered, so a later flush() continues the file exactly.
   void flush();
+  Dropped dropped() const { return dropped_; }
 
   static constexpr std::size_t auto_flush_bytes = 1U << 20;
+  static constexpr std::chrono::seconds close_timeout{10};
+  static constexpr std::string_view dropped_stream_name = "log.dropped";
 
  private:
+  struct Queue;
+  void start(std::string_view producer, const WriterOptions& options);
+  StreamId add_stream(const StreamSpec& spec);
   void append_record(std::uint16_t type, StreamId stream, std::size_t body_bytes);
+  void append_sample(StreamId stream, std::int64_t t_ns, std::span<const double> values,
+                     std::span<const std::uint8_t> bytes);
+  void enqueue();
+  void drop_samples();
 
   int fd_ = -1;
   std::string path_;
   std::vector<StreamSpec> streams_;
   std::vector<std::uint8_t> buffer_;
+  // Queued writers only.
+  std::shared_ptr<Queue> queue_;
+  WriterOptions::WhenFull when_full_ = WriterOptions::WhenFull::drop;
+  std::int64_t last_t_ns_ = 0;
+  Dropped dropped_;
+  Dropped unreported_;  // dropped, not yet in a log.dropped sample that reached the queue
+  std::optional<StreamId> dropped_stream_;
 };
 
 struct Sample {
