@@ -32,7 +32,8 @@ TEST_F(RunLogs, TheFramesOfOneInstantAreLoggedInIdOrderWhateverTheirArrival) {
       {frame(0x80, 0), frame(0x211, 1), frame(0x191, 2), frame(0x211, 3)},
       {frame(0x191, 2), frame(0x211, 1), frame(0x211, 3), frame(0x80, 0)}};
   for (std::size_t run = 0; run < arrivals.size(); ++run) {
-    RunLog log((dir_ / ("run" + std::to_string(run) + ".fflog")).string());
+    RunLog log((dir_ / ("run" + std::to_string(run) + ".fflog")).string(),
+               log::loop_log_options(true));
     for (const auto& f : arrivals[run]) log.frame(100'000'000, f);
     log.frame(200'000'000, frame(0x80, 9));
     log.flush();

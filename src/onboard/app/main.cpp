@@ -218,7 +218,8 @@ int run(const Options& o) {
   std::unique_ptr<flatfloor::log::Writer> log_writer;
   std::unique_ptr<DeviceLog> device_log;
   if (!o.log.empty()) {
-    log_writer = std::make_unique<flatfloor::log::Writer>(o.log, "flatfloor-onboard");
+    log_writer = std::make_unique<flatfloor::log::Writer>(
+        o.log, "flatfloor-onboard", flatfloor::log::loop_log_options(!o.lockstep.empty()));
     device_log = std::make_unique<DeviceLog>(*log_writer, devices->devices(), devices.get(), clock,
                                              std::chrono::duration_cast<std::chrono::nanoseconds>(
                                                  std::chrono::duration<double>(vehicle.major_cycle)));

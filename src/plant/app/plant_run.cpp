@@ -41,12 +41,12 @@ EventCode event_of(FaultKind kind) {
 
 PlantRun::PlantRun(const PlantSettings& settings, const std::string& bus,
                    std::chrono::nanoseconds period, std::vector<FaultSpec> faults,
-                   const std::string& log, std::int64_t log_base_ns)
+                   const std::string& log, log::WriterOptions log_options, std::int64_t log_base_ns)
     : settings_(settings),
       dynamics_(settings.body, settings.initial),
       sensors_(settings.sensors),
       nodes_(bus, settings, period),
-      log_(log),
+      log_(log, log_options),
       log_base_ns_(log_base_ns),
       tick_ns_(std::llround(settings.body.counter_tick * 1e9)),
       ticks_per_cycle_(ticks_per_cycle(period, tick_ns_)),

@@ -25,7 +25,8 @@ class PlantRun {
   // fewer ticks than inertial samples. `log_base_ns` is added to every logged time (0 in
   // lockstep, the start on CLOCK_MONOTONIC in real time).
   PlantRun(const PlantSettings& settings, const std::string& bus, std::chrono::nanoseconds period,
-           std::vector<FaultSpec> faults, const std::string& log, std::int64_t log_base_ns);
+           std::vector<FaultSpec> faults, const std::string& log, log::WriterOptions log_options,
+           std::int64_t log_base_ns);
 
   // The host's frames and the nodes' answers: what is waiting is handled, and logged at `t_ns`
   // (simulation time, before the base is added).

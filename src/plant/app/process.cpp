@@ -290,6 +290,7 @@ int run_plant(const ProcessOptions& o, std::ostream& err) {
     const auto period = std::chrono::nanoseconds(to_ns(o.period));
     const bool lockstep = !o.followers.empty();
     run = std::make_unique<PlantRun>(settings, o.bus, period, std::move(faults), o.log,
+                                     log::loop_log_options(lockstep),
                                      lockstep ? 0 : start.time_since_epoch().count());
   } catch (const std::invalid_argument& e) {
     err << "flatfloor-plant: " << e.what() << '\n';

@@ -14,9 +14,9 @@ log::StreamSpec counters_spec() {
 
 }  // namespace
 
-RunLog::RunLog(const std::string& path) {
+RunLog::RunLog(const std::string& path, log::WriterOptions options) {
   if (path.empty()) return;
-  writer_ = std::make_unique<log::Writer>(path, "flatfloor-plant");
+  writer_ = std::make_unique<log::Writer>(path, "flatfloor-plant", options);
   auto& w = *writer_;
   state_ = w.declare({"plant.state",
                       {{"x", "m"}, {"y", "m"}, {"yaw", "rad"}, {"vx", "m/s"}, {"vy", "m/s"},

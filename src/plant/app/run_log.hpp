@@ -18,7 +18,7 @@ namespace flatfloor::plant {
 
 class RunLog {
  public:
-  explicit RunLog(const std::string& path);  // empty: no log
+  RunLog(const std::string& path, log::WriterOptions options);  // path empty: no log
   RunLog(const RunLog&) = delete;
   RunLog& operator=(const RunLog&) = delete;
   ~RunLog();

@@ -46,6 +46,8 @@ std::optional<Series> read_series(const fs::path& log, const std::string& stream
     log::Reader reader(log.string());
     std::optional<log::StreamId> id;
     std::vector<std::size_t> index;
+    std::optional<log::StreamId> dropped_id;
+    double dropped = 0;
     Series series;
     while (auto sample = reader.next()) {
       if (!id) {
@@ -64,6 +66,10 @@ std::optional<Series> read_series(const fs::path& log, const std::string& stream
           }
         }
       }
+      // Declared when the writer first dropped; its samples count what went since the last.
+      if (!dropped_id && reader.streams()[sample->stream].name == log::Writer::dropped_stream_name)
+        dropped_id = sample->stream;
+      if (sample->stream == dropped_id) dropped += sample->values.at(0);
       if (!id || sample->stream != *id) continue;
       std::vector<double> row;
       row.reserve(index.size());
@@ -73,6 +79,10 @@ std::optional<Series> read_series(const fs::path& log, const std::string& stream
     }
     if (!reader.stop_reason().empty())
       notes.push_back(fmt::format("{}: {}", log.string(), reader.stop_reason()));
+    if (dropped > 0)
+      notes.push_back(fmt::format("{}: {} samples dropped, the disk not keeping up (stream {}): "
+                                  "the figures miss them",
+                                  log.string(), dropped, log::Writer::dropped_stream_name));
     if (!id) {
       notes.push_back(fmt::format("{}: no stream {}", log.string(), stream));
       return std::nullopt;

@@ -6,7 +6,9 @@ foreach(part scenario summary launcher)
                  DEPS flatfloor_launcher flatfloor_log GTest::gmock LABELS unit)
 endforeach()
 find_package(nlohmann_json 3 REQUIRED)
-target_link_libraries(test_summary PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(test_summary PRIVATE nlohmann_json::nlohmann_json flatfloor_crc32c)
+# The log tests' records built by hand (a log.dropped stream no public writer call declares).
+target_include_directories(test_summary PRIVATE ${PROJECT_SOURCE_DIR}/tests/log)
 # The command line as a person types it.
 flatfloor_test(test_cli SOURCES test_cli.cpp
                DEPS flatfloor_log nlohmann_json::nlohmann_json GTest::gmock LABELS unit)

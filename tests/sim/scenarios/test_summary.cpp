@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "flatfloor/log/log.hpp"
+#include "log_files.hpp"
 #include "flatfloor/sim/summary.hpp"
 #include "temp_dir.hpp"
 
@@ -373,6 +375,33 @@ TEST_F(Summaries, MissingAndDamagedLogsBecomeNotes) {
   s = summarize(scenario_, run_);
   EXPECT_THAT(s.notes, ::testing::Contains(HasSubstr("stream plant.state has no column 'yaw'")));
   EXPECT_THAT(s.notes, ::testing::Contains(HasSubstr("no stream plant.counters")));
+}
+
+// A queued writer that dropped samples says so in its stream log.dropped (docs/log.md): the
+// summary's figures miss them, and a note says how many, once however many streams are read.
+TEST_F(Summaries, DroppedSamplesBecomeANote) {
+  write_hand_worked_run();
+  namespace bytes = log::testing;
+  bytes::Bytes declaration = {0};
+  bytes::put_text(declaration, "log.dropped");
+  bytes::put16(declaration, 2);
+  for (const char* text : {"samples", "count", "record_bytes", "B"}) bytes::put_text(declaration, text);
+  bytes::Bytes sample;
+  bytes::put64(sample, ns(3.0));
+  bytes::put16(sample, 2);
+  bytes::put64(sample, std::bit_cast<std::uint64_t>(123.0));
+  bytes::put64(sample, std::bit_cast<std::uint64_t>(5658.0));
+  auto file = bytes::read_bytes(run_.plant_log);
+  for (const auto& record : {bytes::record(1, 2, declaration), bytes::record(2, 2, sample)})
+    file.insert(file.end(), record.begin(), record.end());
+  bytes::write_bytes(run_.plant_log, file);
+
+  const auto s = summarize(scenario_, run_);
+  EXPECT_EQ(s.state_samples, 21u);
+  const std::string note = run_.plant_log.string() +
+                           ": 123 samples dropped, the disk not keeping up (stream log.dropped): "
+                           "the figures miss them";
+  EXPECT_EQ(std::count(s.notes.begin(), s.notes.end(), note), 1) << ::testing::PrintToString(s.notes);
 }
 
 TEST_F(Summaries, JsonCarriesEveryFigure) {
