@@ -111,6 +111,23 @@ class ProcessGroup {
   sigset_t old_mask_{};
 };
 
+// A descriptor held for a run's life: what it claims (the run folder's lock, the bus's port) is
+// released when it closes. Closed on exec: no child holds it.
+class Held {
+ public:
+  Held() = default;
+  explicit Held(int fd) : fd_(fd) {}
+  Held(Held&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+  Held& operator=(Held&& other) noexcept;
+  Held(const Held&) = delete;
+  Held& operator=(const Held&) = delete;
+  ~Held();
+  int fd() const { return fd_; }
+
+ private:
+  int fd_ = -1;
+};
+
 struct LaunchOptions {
   std::filesystem::path run_dir;      // empty: out/<scenario name>
   std::string bus;                    // empty: the scenario's
@@ -118,6 +135,9 @@ struct LaunchOptions {
   std::filesystem::path plot_tool;    // tools/plot_run.py; empty: no plots
   bool plots = true;
   std::chrono::milliseconds stop_grace{5000};  // SIGTERM to SIGKILL, and for followers to finish
+  // The caller's claim_run_dir(run_dir), held while it wrote files the run reads; none: the run
+  // claims the folder itself.
+  const Held* run_dir_claim = nullptr;
 };
 
 struct RunReport {
@@ -144,6 +164,7 @@ struct LinkRun {
   std::filesystem::path run_dir;      // emptied first, as for a scenario: mainframe.fflog, ...
   std::filesystem::path bin_dir;      // flatfloor-mainframe
   std::chrono::milliseconds stop_grace{5000};  // after a Ctrl-C: SIGTERM (its Stop) to SIGKILL
+  const Held* run_dir_claim = nullptr;         // as LaunchOptions's
 };
 
 struct LinkRunReport {
@@ -155,31 +176,17 @@ struct LinkRunReport {
 // Throws std::runtime_error when the run folder cannot be prepared or the program is missing.
 LinkRunReport run_on_link(const LinkRun& run, std::ostream& progress);
 
-// A descriptor held for a run's life: what it claims (the run folder's lock, the bus's port) is
-// released when it closes. Closed on exec: no child holds it.
-class Held {
- public:
-  Held() = default;
-  explicit Held(int fd) : fd_(fd) {}
-  Held(Held&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
-  Held& operator=(Held&& other) noexcept;
-  Held(const Held&) = delete;
-  Held& operator=(const Held&) = delete;
-  ~Held();
-  int fd() const { return fd_; }
-
- private:
-  int fd_ = -1;
-};
-
 // The run folder's lock file: an exclusive flock on it, held while a run uses the folder.
 inline constexpr const char* run_lock_file = "run.lock";
 
-// Makes `dir` an empty run folder and claims it: created if missing; locked (a folder another run
-// holds is a std::runtime_error naming it, before anything is touched); emptied, saying so on
-// `progress`, if it holds only what a run writes (.fflog, .stderr, .stdout, .json, .toml,
-// launch.txt, run.lock, csv/, plots/). Anything else in it is a std::runtime_error: the launcher
-// never deletes what it did not write. The folder stays claimed while the result lives.
+// Claims `dir` for one run: created if missing, then locked; a folder another run holds is a
+// std::runtime_error naming it, before anything is touched. The claim lasts while the Held lives.
+[[nodiscard]] Held claim_run_dir(const std::filesystem::path& dir);
+// Empties a folder this process has claimed, saying so on `progress`, if it holds only what a run
+// writes (.fflog, .stderr, .stdout, .json, .toml, launch.txt, run.lock, csv/, plots/). Anything
+// else in it is a std::runtime_error: the launcher never deletes what it did not write.
+void clear_run_dir(const std::filesystem::path& dir, std::ostream& progress);
+// Both: an empty run folder, claimed while the result lives.
 [[nodiscard]] Held prepare_run_dir(const std::filesystem::path& dir, std::ostream& progress);
 
 // --onboard-program's words (split at spaces; no quoting), the first made a path to an

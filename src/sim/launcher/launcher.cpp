@@ -393,7 +393,11 @@ std::vector<ProcessSpec> plan(const Scenario& s, const Wiring& w, const fs::path
 }
 
 LinkRunReport run_on_link(const LinkRun& run, std::ostream& progress) {
-  const Held folder = prepare_run_dir(run.run_dir, progress);
+  Held folder;
+  if (run.run_dir_claim)
+    clear_run_dir(run.run_dir, progress);
+  else
+    folder = prepare_run_dir(run.run_dir, progress);
   ProcessSpec mainframe{"mainframe", run.bin_dir / "flatfloor-mainframe",
                         {"run", "--commands", run.commands.string(), "--device", run.device,
                          "--duration", number(run.duration), "--log",
@@ -448,7 +452,7 @@ Held::~Held() {
   if (fd_ >= 0) close(fd_);
 }
 
-Held prepare_run_dir(const fs::path& dir, std::ostream& progress) {
+Held claim_run_dir(const fs::path& dir) {
   std::error_code ec;
   if (!fs::exists(dir, ec)) {
     fs::create_directories(dir, ec);
@@ -458,8 +462,8 @@ Held prepare_run_dir(const fs::path& dir, std::ostream& progress) {
   }
   if (!fs::is_directory(dir, ec))
     throw std::runtime_error(fmt::format("{}: is not a folder", dir.string()));
-  // Before anything is cleared: a second run on the folder would empty it under the first, which
-  // would then summarise the second's half-written logs.
+  // Before anything is cleared or written: a second run on the folder would empty it under the
+  // first, which would then summarise the second's half-written logs.
   const auto lock_path = dir / run_lock_file;
   Held lock(::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644));
   if (lock.fd() < 0)
@@ -473,6 +477,10 @@ Held prepare_run_dir(const fs::path& dir, std::ostream& progress) {
     throw std::runtime_error(fmt::format("{}: cannot lock: {}", lock_path.string(),
                                          std::strerror(errno)));
   }
+  return lock;
+}
+
+void clear_run_dir(const fs::path& dir, std::ostream& progress) {
   std::vector<fs::path> entries;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (!run_file(e.path()))
@@ -481,11 +489,16 @@ Held prepare_run_dir(const fs::path& dir, std::ostream& progress) {
           dir.string(), e.path().filename().string()));
     if (e.path().filename() != run_lock_file) entries.push_back(e.path());
   }
-  if (entries.empty()) return lock;
+  if (entries.empty()) return;
   progress << fmt::format("flatfloor: clearing {} (the previous run's {} files)\n", dir.string(),
                           entries.size());
   for (const auto& e : entries) fs::remove_all(e);
-  return lock;
+}
+
+Held prepare_run_dir(const fs::path& dir, std::ostream& progress) {
+  Held claim = claim_run_dir(dir);
+  clear_run_dir(dir, progress);
+  return claim;
 }
 
 std::vector<std::string> program_words(const std::string& command) {
@@ -545,7 +558,11 @@ RunReport run_scenario(const Scenario& scenario, const LaunchOptions& options,
   }
   RunReport report;
   report.run_dir = options.run_dir.empty() ? fs::path("out") / scenario.name : options.run_dir;
-  const Held folder = prepare_run_dir(report.run_dir, progress);
+  Held folder;
+  if (options.run_dir_claim)
+    clear_run_dir(report.run_dir, progress);
+  else
+    folder = prepare_run_dir(report.run_dir, progress);
   const auto& dir = report.run_dir;
 
   Descriptors fds;

@@ -34,7 +34,8 @@ constexpr int exit_interrupted = 130;  // 128 + SIGINT, as a shell reports it
 // Runs `scenario` with the programs beside this one; nullopt (the error said, as bad input) when
 // the bus spec is wrong or the run cannot be set up.
 std::optional<sim::RunReport> launch(const char* command, const sim::Scenario& scenario,
-                                     const std::string& out, const std::string& bus, bool plots) {
+                                     const std::string& out, const std::string& bus, bool plots,
+                                     const sim::Held* run_dir_claim = nullptr) {
   if (!bus.empty() && !sim::valid_bus(bus)) {
     std::cerr << command << ": --bus " << bus
               << ": expected udp, udp:GROUP:PORT or a CAN interface name such as vcan0\n";
@@ -47,6 +48,7 @@ std::optional<sim::RunReport> launch(const char* command, const sim::Scenario& s
   options.bin_dir = fs::read_symlink("/proc/self/exe").parent_path();
   options.plot_tool = FLATFLOOR_PLOT_TOOL;
   options.plots = plots;
+  options.run_dir_claim = run_dir_claim;
   try {
     return sim::run_scenario(scenario, options, std::cerr);
   } catch (const std::exception& e) {
@@ -91,7 +93,8 @@ int run(const std::string& scenario_file, const std::string& summary_json, const
 }
 
 // The ACE schedule's commands, beside the run folder (which a launch empties first):
-// DIR.commands.csv. Returns the file.
+// DIR.commands.csv, written while the folder is claimed so that a second run on it cannot replace
+// them under the first. Returns the file.
 fs::path write_schedule(const fs::path& run_dir, const sim::AceSchedule& schedule) {
   // "out/ace/" names the folder out/ace, not a file in it.
   const fs::path dir = run_dir.has_filename() ? run_dir : run_dir.parent_path();
@@ -106,20 +109,23 @@ int ace(const std::string& plan_file, const std::string& base, const std::string
         const std::string& bus, double reposition, bool plots) {
   sim::Scenario scenario;
   sim::AceSchedule schedule;
+  sim::Held claim;
   fs::path commands;
   try {
     scenario = sim::load_scenario(base);
     const auto plan = flatfloor::calib::load_ace_plan(plan_file);
     const auto vehicle = flatfloor::onboard::load_vehicle_config(scenario.onboard.vehicle.string());
     schedule = sim::ace_schedule(plan, vehicle, reposition);
-    commands = write_schedule(out.empty() ? fs::path("out") / scenario.name : fs::path(out), schedule);
+    const fs::path run_dir = out.empty() ? fs::path("out") / scenario.name : fs::path(out);
+    claim = sim::claim_run_dir(run_dir);
+    commands = write_schedule(run_dir, schedule);
     scenario.mainframe.commands = commands;
     scenario.duration = schedule.duration;
   } catch (const std::exception& e) {
     std::cerr << "flatfloor ace: " << e.what() << '\n';
     return exit_bad_input;
   }
-  const auto launched = launch("flatfloor ace", scenario, out, bus, plots);
+  const auto launched = launch("flatfloor ace", scenario, out, bus, plots, &claim);
   if (!launched) return exit_bad_input;
   const sim::RunReport& report = *launched;
   std::cout << sim::format_summary(report.summary);
@@ -147,11 +153,14 @@ int ace_on_link(const std::string& plan_file, const std::string& vehicle_file,
                 double reposition) {
   sim::LinkRun run;
   sim::AceSchedule schedule;
+  sim::Held claim;
   try {
     const auto plan = flatfloor::calib::load_ace_plan(plan_file);
     const auto vehicle = flatfloor::onboard::load_vehicle_config(vehicle_file);
     schedule = sim::ace_schedule(plan, vehicle, reposition);
     run.run_dir = out.empty() ? fs::path("out") / "ace-vehicle" : fs::path(out);
+    claim = sim::claim_run_dir(run.run_dir);
+    run.run_dir_claim = &claim;
     run.commands = write_schedule(run.run_dir, schedule);
   } catch (const std::exception& e) {
     std::cerr << "flatfloor ace: " << e.what() << '\n';

@@ -143,6 +143,29 @@ TEST_F(Cli, ARunFolderInUseIsRefused) {
   close(lock);
 }
 
+// flatfloor ace writes its commands beside the run folder (DIR.commands.csv): only once it holds
+// the folder, so that a second ace on a folder in use cannot replace the first's commands.
+TEST_F(Cli, AnAceOnAFolderInUseLeavesItsCommandsAlone) {
+  const auto out = dir_ / "ace";
+  std::filesystem::create_directories(out);
+  write("ace.commands.csv", "the first run's");
+  const int lock = open((out / "run.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  ASSERT_GE(lock, 0);
+  ASSERT_EQ(flock(lock, LOCK_EX), 0);
+  const std::string plan = FLATFLOOR_SOURCE_DIR "/config/ace/plan.toml";
+  const std::string base = FLATFLOOR_SOURCE_DIR "/config/ace/base.toml";
+  EXPECT_EQ(run({"ace", plan, "--scenario", base, "--out", out.string()}), 2);
+  EXPECT_EQ(output(), "flatfloor ace: " + out.string() + ": another run is using this folder (it holds " +
+                          (out / "run.lock").string() + "); wait for it or choose another --out\n");
+  EXPECT_EQ(tests::read_text(dir_ / "ace.commands.csv"), "the first run's");
+  EXPECT_EQ(run({"ace", plan, "--link", "/dev/null", "--vehicle",
+                 FLATFLOOR_SOURCE_DIR "/config/vehicle.toml", "--out", out.string()}),
+            2);
+  EXPECT_THAT(output(), HasSubstr("flatfloor ace: " + out.string() + ": another run is using this folder"));
+  EXPECT_EQ(tests::read_text(dir_ / "ace.commands.csv"), "the first run's");
+  close(lock);
+}
+
 // flatfloor ace --link: the simulated loop's options are refused, and a link that cannot open is
 // the mainframe's failure in its own words.
 TEST_F(Cli, AceOnTheVehicleRefusesTheSimulatedLoopsOptionsAndNamesAFailedLink) {
