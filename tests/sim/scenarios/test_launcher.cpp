@@ -538,9 +538,13 @@ TEST_F(StandIns, AStoppedProcessIsNamedNotThePeerThatNoticed) {
   options_.stop_grace = std::chrono::seconds(1);
   const auto report = run(scenario(""));
   EXPECT_EQ(report.summary.outcome, Outcome::failed);
+  // The blame first; the exits after it in the order they were reaped (under load the plant's,
+  // seeing its follower's pipe close, can come before the mainframe's own).
   EXPECT_THAT(report.summary.failure,
               ::testing::StartsWith("onboard stopped answering: it is stopped (SIGSTOP or a "
-                                    "debugger); then mainframe exited with status 1"));
+                                    "debugger); then "));
+  EXPECT_THAT(report.summary.failure,
+              HasSubstr("mainframe exited with status 1: no telemetry for 3 s: the link is lost"));
   EXPECT_THAT(progress_, HasSubstr("flatfloor: onboard stopped answering"));
 }
 
