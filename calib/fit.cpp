@@ -14,7 +14,7 @@
 #include <optional>
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/SparseCore>
+#include <Eigen/QR>
 #include <ceres/ceres.h>
 #include <fmt/format.h>
 
@@ -413,6 +413,68 @@ class Reporter : public ceres::IterationCallback {
   Clock::time_point start_;
 };
 
+// The global parameters' information with the per-run ones eliminated (FitProblem::information).
+struct Information {
+  Eigen::MatrixXd schur;           // tangent coordinates of the free globals, in `names` order
+  std::vector<std::size_t> names;  // tangent coordinate -> parameter
+  bool own_deficient = false;      // some run's own parameters are not determined
+};
+
+// Below this eigenvalue ratio (of the matrix scaled to a unit diagonal) the information is
+// singular: about the square of the tolerance a rank-revealing QR of the Jacobian applies.
+constexpr double rank_tolerance = 1e-14;
+
+struct Spectrum {
+  Eigen::VectorXd scale;  // the unit diagonal's scaling
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen;
+};
+
+Spectrum spectrum(const Information& info) {
+  Spectrum s;
+  s.scale = info.schur.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  s.eigen.compute(s.scale.asDiagonal() * info.schur * s.scale.asDiagonal());
+  return s;
+}
+
+// The global parameters' covariance (ambient, Parameter order; unfitted rows zero), or nullopt
+// if the information is singular.
+std::optional<Eigen::MatrixXd> covariance_of(const Information& info) {
+  if (info.names.empty() || info.own_deficient) return std::nullopt;
+  const Spectrum s = spectrum(info);
+  const auto& values = s.eigen.eigenvalues();
+  if (!(values.minCoeff() > rank_tolerance * values.maxCoeff())) return std::nullopt;
+  const auto& v = s.eigen.eigenvectors();
+  const Eigen::MatrixXd inverse = s.scale.asDiagonal() *
+                                  (v * values.cwiseInverse().asDiagonal() * v.transpose()) *
+                                  s.scale.asDiagonal();
+  Eigen::MatrixXd full = Eigen::MatrixXd::Zero(parameter_count, parameter_count);
+  for (std::size_t i = 0; i < info.names.size(); ++i)
+    for (std::size_t k = 0; k < info.names.size(); ++k)
+      full(static_cast<Eigen::Index>(info.names[i]), static_cast<Eigen::Index>(info.names[k])) =
+          inverse(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k));
+  return full;
+}
+
+// The directions in parameter space the data does not determine: the nearly null eigenvectors
+// of the information, each as its parameters with a weight over 0.2.
+std::vector<std::vector<std::pair<Parameter, double>>> null_directions(const Information& info) {
+  std::vector<std::vector<std::pair<Parameter, double>>> out;
+  if (info.names.empty()) return out;
+  const Spectrum s = spectrum(info);
+  const auto& values = s.eigen.eigenvalues();
+  const double largest = values.maxCoeff();
+  for (Eigen::Index e = 0; e < values.size(); ++e) {
+    if (values(e) > 1e-10 * largest) continue;
+    std::vector<std::pair<Parameter, double>> direction;
+    for (Eigen::Index i = 0; i < values.size(); ++i)
+      if (std::abs(s.eigen.eigenvectors()(i, e)) > 0.2)
+        direction.push_back({static_cast<Parameter>(info.names[static_cast<std::size_t>(i)]),
+                             s.eigen.eigenvectors()(i, e)});
+    out.push_back(direction);
+  }
+  return out;
+}
+
 // One Ceres problem over a set of runs.
 class FitProblem {
  public:
@@ -507,85 +569,79 @@ class FitProblem {
     return summary;
   }
 
-  // The global parameters' covariance (ambient, Parameter order; unfitted rows zero), or nullopt
-  // if the Jacobian is rank-deficient.
-  std::optional<Eigen::MatrixXd> covariance(int threads) {
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::SPARSE_QR;
-    co.num_threads = threads;
-    ceres::Covariance covariance(co);
-    std::vector<const double*> blocks;
-    for (const std::size_t b : free_blocks_) blocks.push_back(block(b));
-    if (blocks.empty() || !covariance.Compute(blocks, &problem_)) return std::nullopt;
-    std::size_t size = 0;
-    for (const std::size_t b : free_blocks_)
-      size += model::block_start[b + 1] - model::block_start[b];
-    std::vector<double> c(size * size);  // row-major
-    covariance.GetCovarianceMatrix(blocks, c.data());
-    Eigen::MatrixXd full = Eigen::MatrixXd::Zero(parameter_count, parameter_count);
-    std::vector<std::size_t> index;
-    for (const std::size_t b : free_blocks_)
-      for (std::size_t i = model::block_start[b]; i < model::block_start[b + 1]; ++i)
-        index.push_back(i);
-    for (std::size_t i = 0; i < size; ++i)
-      for (std::size_t j = 0; j < size; ++j) full(index[i], index[j]) = c[i * size + j];
-    return full;
-  }
-
-  // The directions in parameter space the data does not determine: the global information
-  // matrix (the per-run parameters eliminated) from Ceres' Jacobian, its nearly null eigenvectors.
-  std::vector<std::vector<std::pair<Parameter, double>>> null_directions(const Mask& free) {
-    ceres::Problem::EvaluateOptions eo;
+  // The information matrix of the free global parameters with the per-run ones eliminated (the
+  // Schur complement of J^T J), from Ceres' Jacobian at the solution. J^T J is summed row by row:
+  // a row touches the globals and at most one run's own block, so nothing the size of the whole
+  // problem is formed but the Jacobian itself (a sparse QR of it took a fifth of a large fit).
+  Information information(const Mask& free, int threads) {
     std::vector<double*> blocks;
     for (const std::size_t b : free_blocks_) blocks.push_back(block(b));
-    const std::size_t globals = [&] {
-      std::size_t n = 0;
-      for (const std::size_t b : free_blocks_)
-        n += static_cast<std::size_t>(problem_.ParameterBlockTangentSize(block(b)));
-      return n;
-    }();
-    std::vector<double*> all;
-    problem_.GetParameterBlocks(&all);
-    for (double* b : all)
-      if (std::find(blocks.begin(), blocks.end(), b) == blocks.end() &&
-          !problem_.IsParameterBlockConstant(b))
-        blocks.push_back(b);
-    eo.parameter_blocks = blocks;
-    ceres::CRSMatrix j;
-    problem_.Evaluate(eo, nullptr, nullptr, nullptr, &j);
-    Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> jacobian(
-        j.num_rows, j.num_cols, static_cast<long>(j.values.size()), j.rows.data(), j.cols.data(),
-        j.values.data());
-    const Eigen::MatrixXd h = Eigen::MatrixXd(jacobian.transpose() * jacobian);
-    const auto g = static_cast<Eigen::Index>(globals);
-    Eigen::MatrixXd schur = h.topLeftCorner(g, g);
-    Eigen::Index k = g;
-    for (std::size_t b = free_blocks_.size(); b < blocks.size(); ++b) {
-      const Eigen::Index n = problem_.ParameterBlockTangentSize(blocks[b]);
-      const Eigen::MatrixXd block = h.block(k, k, n, n);
-      schur -= h.block(0, k, g, n) * block.completeOrthogonalDecomposition().pseudoInverse() *
-               h.block(k, 0, n, g);
-      k += n;
-    }
-    const Eigen::VectorXd scale = schur.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-    const Eigen::MatrixXd normalized = scale.asDiagonal() * schur * scale.asDiagonal();
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normalized);
-    std::vector<std::size_t> names;  // tangent coordinate -> parameter
+    Information info;
     for (const std::size_t b : free_blocks_)
       for (std::size_t i = model::block_start[b]; i < model::block_start[b + 1]; ++i)
-        if (free[i]) names.push_back(i);
-    std::vector<std::vector<std::pair<Parameter, double>>> out;
-    const double largest = eigen.eigenvalues().maxCoeff();
-    for (Eigen::Index e = 0; e < eigen.eigenvalues().size(); ++e) {
-      if (eigen.eigenvalues()(e) > 1e-10 * largest) continue;
-      std::vector<std::pair<Parameter, double>> direction;
-      for (Eigen::Index i = 0; i < g; ++i)
-        if (std::abs(eigen.eigenvectors()(i, e)) > 0.2)
-          direction.push_back({static_cast<Parameter>(names[static_cast<std::size_t>(i)]),
-                               eigen.eigenvectors()(i, e)});
-      out.push_back(direction);
+        if (free[i]) info.names.push_back(i);
+    const auto g = static_cast<Eigen::Index>(info.names.size());
+    // Tangent column -> the own block it belongs to (its index among the runs, its offset).
+    std::vector<std::pair<std::size_t, int>> owner;
+    std::vector<double*> all;
+    problem_.GetParameterBlocks(&all);
+    std::vector<int> own_sizes;  // tangent sizes
+    for (double* b : all) {
+      if (std::find(blocks.begin(), blocks.end(), b) != blocks.end() ||
+          problem_.IsParameterBlockConstant(b))
+        continue;
+      const int n = problem_.ParameterBlockTangentSize(b);
+      for (int k = 0; k < n; ++k) owner.push_back({own_sizes.size(), k});
+      blocks.push_back(b);
+      own_sizes.push_back(n);
     }
-    return out;
+    const std::size_t runs = own_sizes.size();
+    ceres::Problem::EvaluateOptions eo;
+    eo.parameter_blocks = blocks;
+    eo.num_threads = threads;
+    ceres::CRSMatrix j;
+    problem_.Evaluate(eo, nullptr, nullptr, nullptr, &j);
+
+    using Own = Eigen::Matrix<double, model::own_size, model::own_size>;  // the tangent's corner
+    Eigen::MatrixXd hgg = Eigen::MatrixXd::Zero(g, g);
+    std::vector<Eigen::Matrix<double, Eigen::Dynamic, model::own_size>> hgo(
+        runs, Eigen::Matrix<double, Eigen::Dynamic, model::own_size>::Zero(g, model::own_size));
+    std::vector<Own> hoo(runs, Own::Zero());
+    Eigen::VectorXd jg(g);
+    Eigen::Matrix<double, model::own_size, 1> jo;
+    for (int row = 0; row < j.num_rows; ++row) {
+      jg.setZero();
+      jo.setZero();
+      std::optional<std::size_t> run;
+      for (int e = j.rows[row]; e < j.rows[row + 1]; ++e) {
+        const int col = j.cols[e];
+        if (col < g) {
+          jg(col) = j.values[e];
+        } else {
+          const auto& [r, k] = owner[static_cast<std::size_t>(col - g)];
+          run = r;
+          jo(k) = j.values[e];
+        }
+      }
+      hgg.selfadjointView<Eigen::Lower>().rankUpdate(jg);
+      if (run) {
+        hgo[*run].noalias() += jg * jo.transpose();
+        hoo[*run].noalias() += jo * jo.transpose();
+      }
+    }
+    info.schur = hgg.selfadjointView<Eigen::Lower>();
+    for (std::size_t r = 0; r < runs; ++r) {
+      const Eigen::Index n = own_sizes[r];
+      const Eigen::MatrixXd h = hoo[r].topLeftCorner(n, n);
+      const Eigen::MatrixXd hg = hgo[r].leftCols(n);
+      // A run's own parameters the data cannot determine make the whole problem rank-deficient.
+      const Eigen::VectorXd d = h.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(d.asDiagonal() * h * d.asDiagonal());
+      const auto& values = eigen.eigenvalues();
+      info.own_deficient |= !(values.minCoeff() > rank_tolerance * values.maxCoeff());
+      info.schur -= hg * h.completeOrthogonalDecomposition().pseudoInverse() * hg.transpose();
+    }
+    return info;
   }
 
   std::size_t observations() const { return observations_; }
@@ -860,16 +916,17 @@ FitResult fit(const std::vector<Run>& runs, const FitOptions& options) {
       static_cast<double>(result.residuals) - static_cast<double>(result.free_parameters);
   result.reduced_chi_square = dof > 0.0 ? 2.0 * summary.final_cost / dof : nan;
 
-  // Ceres' covariance, scaled by the reduced chi-square.
+  // The covariance, scaled by the reduced chi-square.
   std::vector<Parameter> fitted;
   for (std::size_t i = 0; i < parameter_count; ++i)
     if (free[i]) fitted.push_back(static_cast<Parameter>(i));
   Eigen::MatrixXd covariance = Eigen::MatrixXd::Constant(parameter_count, parameter_count, nan);
-  if (auto c = final_problem->covariance(options.threads)) {
+  const Information information = final_problem->information(free, options.threads);
+  if (auto c = covariance_of(information)) {
     covariance = *c * result.reduced_chi_square;
   } else {
     std::string which;
-    for (const auto& direction : final_problem->null_directions(free)) {
+    for (const auto& direction : null_directions(information)) {
       std::string terms;
       for (const auto& [q, weight] : direction)
         terms += fmt::format("{}{:+.2f} {}", terms.empty() ? "" : " ", weight, info(q).name);
@@ -891,7 +948,7 @@ FitResult fit(const std::vector<Run>& runs, const FitOptions& options) {
       result.correlation(i, j) = covariance(a, b) / std::sqrt(covariance(a, a) * covariance(b, b));
     }
   // A correlation matrix nearly singular: the covariance is rank-deficient to working precision
-  // even where the QR factorization did not say so (its tolerance is not scale-free).
+  // even where the information's rank test did not say so.
   if (result.correlation.allFinite() && n > 0) {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(result.correlation);
     for (Eigen::Index e = 0; e < eigen.eigenvalues().size(); ++e) {
