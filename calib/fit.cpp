@@ -491,7 +491,7 @@ class FitProblem {
                                                model::thrust_size, model::drop_size,
                                                model::friction_size, model::tilt_size,
                                                model::own_size>;
-      auto* cost = new Cost(new model::RunCost{&r->data, settings}, r->data.residual_count());
+      auto* cost = new Cost(new model::RunCost{&r->data, settings}, r->data.residual_count(inertial));
       problem_.AddResidualBlock(cost, nullptr, block(0), block(1), block(2), block(3), block(4),
                                 r->own.data());
       for (const auto& b : r->data.bins)

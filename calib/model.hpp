@@ -66,8 +66,10 @@ struct RunData {
   std::vector<Fix> fixes;
   Eigen::Vector2d reference{0.0, 0.0};  // translations: along-axis positions are measured from it
 
-  int residual_count() const {
-    return static_cast<int>(3 * bins.size() +
+  // The navigation stage (inertial false) has no inertial rows at all: rows held at zero would
+  // still be evaluated and eliminated, most of its work.
+  int residual_count(bool inertial) const {
+    return static_cast<int>((inertial ? 3 * bins.size() : 0) +
                             (kind == RunKind::rotation ? 1 : 2) * fixes.size());
   }
 };
@@ -138,14 +140,22 @@ void advance(T& x, T& v, const T& drive, const T& mu, T dt) {
 // rest it reads minus the tilt, turned into the body.
 template <typename T>
 struct Signals {
-  std::vector<std::array<T, channel_count>> bins;
+  std::vector<std::array<T, channel_count>> bins;  // empty unless asked for
   std::vector<T> heading;
   std::vector<T> along;
+  // The drive's breakpoints (from `time` on the drive is `drive`) and the state at each query
+  // time: kept here so that a Signals used again allocates nothing once it has grown.
+  struct Break {
+    T time;
+    T drive;
+  };
+  std::vector<Break> breaks;
+  std::vector<T> position, rate;
 };
 
 template <typename T>
 void signals(const RunData& run, const T* thrust, const T* drop, const T* friction, const T* tilt,
-             const T* own, Signals<T>& out) {
+             const T* own, Signals<T>& out, bool with_bins = true) {
   using std::cos;
   using std::sin;
   const bool rotation = run.kind == RunKind::rotation;
@@ -166,13 +176,8 @@ void signals(const RunData& run, const T* thrust, const T* drop, const T* fricti
     extra = along_x ? gx : gy;
   }
 
-  // Breakpoints: from `time` on the drive is `drive`.
-  struct Break {
-    T time;
-    T drive;
-  };
-  std::vector<Break> breaks;
-  breaks.reserve(3 * run.firings.size());
+  auto& breaks = out.breaks;
+  breaks.clear();
   for (std::size_t k = 0; k < run.firings.size(); ++k) {
     const Firing& f = run.firings[k];
     const T full = extra + f.units * unit;
@@ -190,7 +195,10 @@ void signals(const RunData& run, const T* thrust, const T* drop, const T* fricti
     if (!next_follows) breaks.push_back({T(f.off), extra});
   }
 
-  std::vector<T> position(run.query.size()), rate(run.query.size());
+  auto& position = out.position;
+  auto& rate = out.rate;
+  position.resize(run.query.size());
+  rate.resize(run.query.size());
   T x(0.0), v(0.0), drive = extra;
   T now(run.query.empty() ? 0.0 : run.query.front());
   std::size_t next = 0;
@@ -208,8 +216,8 @@ void signals(const RunData& run, const T* thrust, const T* drop, const T* fricti
     rate[q] = v;
   }
 
-  out.bins.resize(run.bins.size());
-  for (std::size_t k = 0; k < run.bins.size(); ++k) {
+  out.bins.resize(with_bins ? run.bins.size() : 0);
+  for (std::size_t k = 0; k < out.bins.size(); ++k) {
     const Bin& b = run.bins[k];
     auto& s = out.bins[k];
     if (rotation) {
@@ -272,14 +280,16 @@ struct RunCost {
   template <typename T>
   bool operator()(const T* sensor, const T* thrust, const T* drop, const T* friction,
                   const T* tilt, const T* own, T* residual) const {
-    Signals<T> s;
-    signals(*run, thrust, drop, friction, tilt, own, s);
+    // One per thread and scalar type: each evaluation reuses its storage (Ceres evaluates a
+    // residual block on one thread at a time; the jackknife's fits run on threads of their own).
+    thread_local Signals<T> s;
+    signals(*run, thrust, drop, friction, tilt, own, s, settings.inertial);
     std::size_t r = 0;
-    for (std::size_t k = 0; k < run->bins.size(); ++k) {
+    for (std::size_t k = 0; k < s.bins.size(); ++k) {
       const Bin& b = run->bins[k];
       const T bias[channel_count] = {T(0.0), own[2], own[3]};
       for (std::size_t c = 0; c < channel_count; ++c) {
-        if (!settings.inertial || b.weight[c] == 0.0) {
+        if (b.weight[c] == 0.0) {
           residual[r++] = T(0.0);
           continue;
         }
