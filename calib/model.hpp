@@ -13,6 +13,7 @@
 // difference of states over the bin: no integration error, and the derivatives with respect to
 // the drop time and the stopping time come out of the same closed forms.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -66,11 +67,16 @@ struct RunData {
   std::vector<Fix> fixes;
   Eigen::Vector2d reference{0.0, 0.0};  // translations: along-axis positions are measured from it
 
-  // The navigation stage (inertial false) has no inertial rows at all: rows held at zero would
-  // still be evaluated and eliminated, most of its work.
+  // A row per weighted channel of a bin (none in the navigation stage, inertial false), one or two
+  // per fix. A row held at zero would still be evaluated and eliminated: in the navigation stage
+  // that was most of its work.
   int residual_count(bool inertial) const {
-    return static_cast<int>((inertial ? 3 * bins.size() : 0) +
-                            (kind == RunKind::rotation ? 1 : 2) * fixes.size());
+    std::size_t rows = (kind == RunKind::rotation ? 1 : 2) * fixes.size();
+    if (inertial)
+      for (const Bin& b : bins)
+        rows += static_cast<std::size_t>(std::count_if(b.weight.begin(), b.weight.end(),
+                                                       [](double w) { return w != 0.0; }));
+    return static_cast<int>(rows);
   }
 };
 
@@ -289,10 +295,7 @@ struct RunCost {
       const Bin& b = run->bins[k];
       const T bias[channel_count] = {T(0.0), own[2], own[3]};
       for (std::size_t c = 0; c < channel_count; ++c) {
-        if (b.weight[c] == 0.0) {
-          residual[r++] = T(0.0);
-          continue;
-        }
+        if (b.weight[c] == 0.0) continue;
         const T e = (raw_counts(sensor, c, s.bins[k][c], bias[c]) - b.raw[c]) * b.weight[c];
         residual[r++] = robust(e, settings);
       }
