@@ -1,7 +1,8 @@
 // The calibration fit's wall time (docs/calibration.md, "How long it takes") at about 10^5 and
 // 10^6 inertial samples: the synthetic campaign of the tests (tests/calib/synthetic.hpp: ten ACE
 // runs of 100 Hz samples) repeated until it has that many, simulated once outside the timing.
-// Reported in seconds, with and without the jackknife; never run by the tests.
+// Reported in seconds, with and without the jackknife (the second argument: threads, which the
+// jackknife's groups share); never run by the tests.
 
 #include <benchmark/benchmark.h>
 
@@ -34,6 +35,7 @@ void fit(benchmark::State& state, bool jackknife) {
   const auto& runs = campaign(state.range(0));
   calib::FitOptions options;
   options.jackknife = jackknife;
+  options.threads = static_cast<int>(state.range(1));
   std::int64_t samples = 0;
   for (const auto& r : runs) samples += static_cast<std::int64_t>(r.inertial.size());
   calib::FitResult result;
@@ -50,11 +52,17 @@ void BM_FitWithJackknife(benchmark::State& state) { fit(state, true); }
 void BM_FitWithoutJackknife(benchmark::State& state) { fit(state, false); }
 
 BENCHMARK(BM_FitWithoutJackknife)
-    ->Arg(100000)
-    ->Arg(1000000)
+    ->Args({100000, 1})
+    ->Args({1000000, 1})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
-BENCHMARK(BM_FitWithJackknife)->Arg(100000)->Arg(1000000)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_FitWithJackknife)
+    ->Args({100000, 1})
+    ->Args({100000, 2})
+    ->Args({1000000, 1})
+    ->Args({1000000, 2})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 

@@ -6,12 +6,15 @@
 #include "flatfloor/calib/fit.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <numeric>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
@@ -398,12 +401,15 @@ void initial_guess(const std::vector<const Run*>& runs, std::vector<Prepared>& p
 
 class Reporter : public ceres::IterationCallback {
  public:
-  Reporter(const FitOptions& options, std::string stage, Clock::time_point start)
-      : options_(options), stage_(std::move(stage)), start_(start) {}
+  // `lock`, if given, is held around each call: solves on several threads share one callback.
+  Reporter(const FitOptions& options, std::string stage, Clock::time_point start, std::mutex* lock)
+      : options_(options), stage_(std::move(stage)), start_(start), lock_(lock) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    if (options_.progress)
-      options_.progress({stage_, s.iteration, s.cost,
-                         std::chrono::duration<double>(Clock::now() - start_).count()});
+    if (!options_.progress) return ceres::SOLVER_CONTINUE;
+    std::unique_lock<std::mutex> held;
+    if (lock_) held = std::unique_lock(*lock_);
+    options_.progress({stage_, s.iteration, s.cost,
+                       std::chrono::duration<double>(Clock::now() - start_).count()});
     return ceres::SOLVER_CONTINUE;
   }
 
@@ -411,7 +417,10 @@ class Reporter : public ceres::IterationCallback {
   const FitOptions& options_;
   std::string stage_;
   Clock::time_point start_;
+  std::mutex* lock_;
 };
+
+using Own = std::array<double, model::own_size>;
 
 // The global parameters' information with the per-run ones eliminated (FitProblem::information).
 struct Information {
@@ -478,22 +487,26 @@ std::vector<std::vector<std::pair<Parameter, double>>> null_directions(const Inf
 // One Ceres problem over a set of runs.
 class FitProblem {
  public:
+  // The runs' own parameters are theirs (Prepared::own), or `own` (one per run, in order: a
+  // jackknife group's copy, so that groups can be fitted at once).
   FitProblem(const std::vector<Prepared*>& runs, Vector& p, const Mask& free, bool inertial,
-             const Noise& noise, const FitOptions& options)
+             const Noise& noise, const FitOptions& options, std::vector<Own>* own = nullptr)
       : p_(p) {
     model::Settings settings;
     settings.loss = options.loss;
     settings.loss_scale = options.loss_scale;
     settings.inertial = inertial;
     const auto used = channels_used(free);
-    for (Prepared* r : runs) {
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      Prepared* r = runs[i];
+      double* own_block = own ? (*own)[i].data() : r->own.data();
       using Cost = ceres::AutoDiffCostFunction<model::RunCost, ceres::DYNAMIC, model::sensor_size,
                                                model::thrust_size, model::drop_size,
                                                model::friction_size, model::tilt_size,
                                                model::own_size>;
       auto* cost = new Cost(new model::RunCost{&r->data, settings}, r->data.residual_count(inertial));
       problem_.AddResidualBlock(cost, nullptr, block(0), block(1), block(2), block(3), block(4),
-                                r->own.data());
+                                own_block);
       for (const auto& b : r->data.bins)
         for (std::size_t c = 0; c < channel_count; ++c)
           observations_ += inertial && b.weight[c] > 0.0;
@@ -506,10 +519,10 @@ class FitProblem {
         problem_.AddResidualBlock(
             new ceres::AutoDiffCostFunction<BiasPrior, 2, model::own_size>(
                 new BiasPrior{noise.bias_sigma}),
-            nullptr, r->own.data());
+            nullptr, own_block);
         observations_ += static_cast<std::size_t>(used[accel_x]) + used[accel_y];
       }
-      problem_.SetManifold(r->own.data(), new ceres::SubsetManifold(model::own_size, fixed));
+      problem_.SetManifold(own_block, new ceres::SubsetManifold(model::own_size, fixed));
       free_count_ += static_cast<std::size_t>(model::own_size) - fixed.size();
     }
     for (std::size_t b = 0; b < 5; ++b) {
@@ -553,16 +566,17 @@ class FitProblem {
   }
 
   ceres::Solver::Summary solve(const std::string& stage, const FitOptions& options,
-                               Clock::time_point start, int max_iterations) {
+                               Clock::time_point start, int max_iterations, int threads,
+                               std::mutex* progress_lock = nullptr) {
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_SCHUR;
     so.max_num_iterations = max_iterations;
-    so.num_threads = options.threads;
+    so.num_threads = threads;
     so.function_tolerance = 1e-10;
     so.parameter_tolerance = 1e-10;
     so.gradient_tolerance = 1e-14;
     so.logging_type = ceres::SILENT;
-    Reporter reporter(options, stage, start);
+    Reporter reporter(options, stage, start, progress_lock);
     so.callbacks.push_back(&reporter);
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem_, &summary);
@@ -883,7 +897,8 @@ FitResult fit(const std::vector<Run>& runs, const FitOptions& options) {
   const int iterations = options.max_iterations;
   for (std::size_t c = 0; c < channel_count; ++c)
     if (!std::isfinite(p[2 * c])) p[2 * c] = 1.0;
-  FitProblem(all, p, free, false, noise, options).solve("navigation", options, start, iterations);
+  FitProblem(all, p, free, false, noise, options)
+      .solve("navigation", options, start, iterations, options.threads);
   regress_sensors(prepared, p, free, options);
   initial_bias_sigma(all, p, noise);
 
@@ -896,7 +911,7 @@ FitResult fit(const std::vector<Run>& runs, const FitOptions& options) {
   for (int round = 0;; ++round) {
     final_problem.emplace(all, p, free, true, noise, options);
     summary = final_problem->solve(round == 0 ? "full" : fmt::format("reweighted {}", round),
-                                   options, start, iterations);
+                                   options, start, iterations, options.threads);
     if (round == max_reweights || (round >= 2 && change < 0.05)) break;
     change = reweight(all, p, noise, free);
   }
@@ -980,24 +995,51 @@ FitResult fit(const std::vector<Run>& runs, const FitOptions& options) {
   const std::size_t groups =
       std::min(prepared.size(), std::max<std::size_t>(options.max_jackknife_groups, 2));
   if (options.jackknife && prepared.size() >= 3) {
-    std::vector<std::array<double, model::own_size>> own;
-    for (const auto& pr : prepared) own.push_back(pr.own);
-    for (std::size_t g = 0; g < groups; ++g) {
-      std::vector<Prepared*> kept_ptr;
+    // Each group's fit on its own copy of the kept runs' own parameters; given threads, several
+    // groups at once, each solve on one thread (a group's Schur step is too small to share).
+    std::vector<Vector> fitted_values(groups);
+    std::vector<Mask> fitted_free(groups);
+    std::mutex progress_lock;
+    const auto fit_group = [&](std::size_t g, int threads, std::mutex* lock) {
+      std::vector<Prepared*> kept;
+      std::vector<Own> own;
       for (std::size_t r = 0; r < prepared.size(); ++r)
-        if (r % groups != g) kept_ptr.push_back(&prepared[r]);
-      const Mask kept_free = [&] {
-        Mask m = free_parameters(support_of(kept_ptr), options);
-        for (std::size_t i = 0; i < parameter_count; ++i) m[i] = m[i] && free[i];
-        return m;
-      }();
+        if (r % groups != g) {
+          kept.push_back(&prepared[r]);
+          own.push_back(prepared[r].own);
+        }
+      Mask kept_free = free_parameters(support_of(kept), options);
+      for (std::size_t i = 0; i < parameter_count; ++i) kept_free[i] = kept_free[i] && free[i];
       Vector q = p;
-      FitProblem(kept_ptr, q, kept_free, true, noise, options)
-          .solve(fmt::format("jackknife {}/{}", g + 1, groups), options, start, iterations);
-      for (std::size_t i = 0; i < parameter_count; ++i)
-        if (kept_free[i]) replicates[i].push_back(q[i]);
-      for (std::size_t r = 0; r < prepared.size(); ++r) prepared[r].own = own[r];
+      FitProblem(kept, q, kept_free, true, noise, options, &own)
+          .solve(fmt::format("jackknife {}/{}", g + 1, groups), options, start, iterations, threads,
+                 lock);
+      fitted_values[g] = q;
+      fitted_free[g] = kept_free;
+    };
+    const auto workers =
+        std::min<std::size_t>(static_cast<std::size_t>(std::max(options.threads, 1)), groups);
+    if (workers == 1) {
+      for (std::size_t g = 0; g < groups; ++g) fit_group(g, options.threads, nullptr);
+    } else {
+      std::atomic<std::size_t> next{0};
+      std::vector<std::exception_ptr> failures(workers);
+      std::vector<std::thread> pool;
+      for (std::size_t w = 0; w < workers; ++w)
+        pool.emplace_back([&, w] {
+          try {
+            for (std::size_t g = next++; g < groups; g = next++) fit_group(g, 1, &progress_lock);
+          } catch (...) {
+            failures[w] = std::current_exception();
+          }
+        });
+      for (auto& t : pool) t.join();
+      for (const auto& f : failures)
+        if (f) std::rethrow_exception(f);
     }
+    for (std::size_t g = 0; g < groups; ++g)
+      for (std::size_t i = 0; i < parameter_count; ++i)
+        if (fitted_free[g][i]) replicates[i].push_back(fitted_values[g][i]);
   } else if (options.jackknife) {
     result.warnings.push_back("fewer than 3 usable runs: no jackknife; the sigmas are the "
                               "covariance's alone");

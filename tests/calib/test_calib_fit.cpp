@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <set>
+#include <string>
+#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -132,6 +135,37 @@ TEST(CalibFitCases, ReportsProgressThroughItsStages) {
   ASSERT_GE(stages.size(), 3u);
   EXPECT_EQ(stages[0], "navigation");
   EXPECT_EQ(stages[1], "full");
+}
+
+// Given threads, the jackknife's groups are fitted at once, each on one thread: the same
+// replicates as one after another (to rounding: the main fit's Schur steps then run on two
+// threads), every group reported through the one progress callback.
+TEST(CalibFitCases, TheJackknifesGroupsFitInParallelToTheSameSigmas) {
+  const auto runs = tests::simulate(tests::random_campaign(3), tests::standard_plan());
+  FitOptions options;
+  const FitResult serial = fit(runs, options);
+  std::set<std::string> stages;
+  std::set<std::thread::id> jackknife_threads;
+  options.threads = 2;
+  options.progress = [&](const Progress& p) {
+    stages.insert(p.stage);
+    if (p.stage.rfind("jackknife", 0) == 0) jackknife_threads.insert(std::this_thread::get_id());
+  };
+  const FitResult parallel = fit(runs, options);
+  for (std::size_t i = 0; i < parameter_count; ++i) {
+    const auto& a = serial.estimates[i];
+    const auto& b = parallel.estimates[i];
+    const std::string name(info(static_cast<Parameter>(i)).name);
+    ASSERT_EQ(std::isnan(a.sigma_jackknife), std::isnan(b.sigma_jackknife)) << name;
+    if (std::isnan(a.sigma_jackknife)) continue;
+    EXPECT_NEAR(b.sigma_jackknife, a.sigma_jackknife, 1e-6 * a.sigma_jackknife) << name;
+    EXPECT_NEAR(b.value, a.value, 1e-6 * a.sigma) << name;
+  }
+  for (std::size_t g = 1; g <= runs.size(); ++g)
+    EXPECT_TRUE(stages.count(fmt::format("jackknife {}/{}", g, runs.size()))) << g;
+  // On the pool's threads, not the caller's (how many of the two took groups is the scheduler's).
+  EXPECT_FALSE(jackknife_threads.empty());
+  EXPECT_FALSE(jackknife_threads.count(std::this_thread::get_id()));
 }
 
 TEST(CalibFitCases, EveryLossAndBinWidthRecoversTheCampaign) {
