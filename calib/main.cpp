@@ -107,7 +107,9 @@ int main(int argc, char** argv) {
   app.add_option("--jackknife-groups", options.max_jackknife_groups,
                  "jackknife more runs than this in this many groups")
       ->check(CLI::Range(2, 10000));
-  app.add_option("--threads", options.threads, "threads for Ceres")->check(CLI::Range(1, 64));
+  app.add_option("--threads", options.threads,
+                 "threads: Ceres' for the fit, and the jackknife's groups that many at once")
+      ->check(CLI::Range(1, 64));
   app.add_flag("-q,--quiet", quiet, "no progress line");
   if (const auto status = flatfloor::parse_command_line(app, argc, argv)) return *status;
   options.loss = loss == "huber"    ? calib::Loss::huber
