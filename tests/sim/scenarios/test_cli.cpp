@@ -35,6 +35,19 @@ class Cli : public tests::TempDirTest {
     return run_program(args, dir_ / "output.txt");
   }
   std::string output() const { return tests::read_text(dir_ / "output.txt"); }
+  // Takes `folder`'s run lock as a running launcher holds it; the descriptor, to close.
+  static int hold_run_folder(const std::filesystem::path& folder) {
+    std::filesystem::create_directories(folder);
+    const int lock = open((folder / "run.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    EXPECT_GE(lock, 0);
+    EXPECT_EQ(flock(lock, LOCK_EX), 0);
+    return lock;
+  }
+  // What `command` says of a run folder another run holds.
+  static std::string in_use(const std::string& command, const std::filesystem::path& folder) {
+    return command + ": " + folder.string() + ": another run is using this folder (it holds " +
+           (folder / "run.lock").string() + "); wait for it or choose another --out\n";
+  }
 };
 
 TEST_F(Cli, BadScenarioIsExit2NamingFileAndLine) {
@@ -129,15 +142,11 @@ INSTANTIATE_TEST_SUITE_P(EachKind, DamagedFile,
 // with exit 2 before anything in it is touched or any process started.
 TEST_F(Cli, ARunFolderInUseIsRefused) {
   const auto out = dir_ / "out";
-  std::filesystem::create_directories(out);
+  const int lock = hold_run_folder(out);
   write("out/plant.fflog", "the first run's");
-  const int lock = open((out / "run.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  ASSERT_GE(lock, 0);
-  ASSERT_EQ(flock(lock, LOCK_EX), 0);
   EXPECT_EQ(run({"run", FLATFLOOR_SOURCE_DIR "/config/scenarios/pitch.toml", "--out", out.string()}),
             2);
-  EXPECT_EQ(output(), "flatfloor run: " + out.string() + ": another run is using this folder (it holds " +
-                          (out / "run.lock").string() + "); wait for it or choose another --out\n");
+  EXPECT_EQ(output(), in_use("flatfloor run", out));
   EXPECT_EQ(tests::read_text(out / "plant.fflog"), "the first run's");
   EXPECT_FALSE(std::filesystem::exists(out / "launch.txt"));
   close(lock);
@@ -147,21 +156,17 @@ TEST_F(Cli, ARunFolderInUseIsRefused) {
 // the folder, so that a second ace on a folder in use cannot replace the first's commands.
 TEST_F(Cli, AnAceOnAFolderInUseLeavesItsCommandsAlone) {
   const auto out = dir_ / "ace";
-  std::filesystem::create_directories(out);
+  const int lock = hold_run_folder(out);
   write("ace.commands.csv", "the first run's");
-  const int lock = open((out / "run.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  ASSERT_GE(lock, 0);
-  ASSERT_EQ(flock(lock, LOCK_EX), 0);
   const std::string plan = FLATFLOOR_SOURCE_DIR "/config/ace/plan.toml";
   const std::string base = FLATFLOOR_SOURCE_DIR "/config/ace/base.toml";
   EXPECT_EQ(run({"ace", plan, "--scenario", base, "--out", out.string()}), 2);
-  EXPECT_EQ(output(), "flatfloor ace: " + out.string() + ": another run is using this folder (it holds " +
-                          (out / "run.lock").string() + "); wait for it or choose another --out\n");
+  EXPECT_EQ(output(), in_use("flatfloor ace", out));
   EXPECT_EQ(tests::read_text(dir_ / "ace.commands.csv"), "the first run's");
   EXPECT_EQ(run({"ace", plan, "--link", "/dev/null", "--vehicle",
                  FLATFLOOR_SOURCE_DIR "/config/vehicle.toml", "--out", out.string()}),
             2);
-  EXPECT_THAT(output(), HasSubstr("flatfloor ace: " + out.string() + ": another run is using this folder"));
+  EXPECT_EQ(output(), in_use("flatfloor ace", out));
   EXPECT_EQ(tests::read_text(dir_ / "ace.commands.csv"), "the first run's");
   close(lock);
 }
