@@ -312,6 +312,12 @@ void Writer::flush() {
 
 void Writer::enqueue() {
   Queue& q = *queue_;
+  std::unique_lock lock(q.mutex);
+  const auto failed = [&] {
+    return std::runtime_error(fmt::format("log {}: write failed with {} bytes still buffered: {}", path_,
+                                          q.size + buffer_.size(), std::strerror(q.error)));
+  };
+  if (q.error != 0) throw failed();
   // The samples dropped since the last report are counted after this flush's samples, at the
   // last sample's time; a report that is dropped itself is made again, larger, next time.
   if (unreported_.samples > 0 && when_full_ == WriterOptions::WhenFull::drop) {
@@ -319,12 +325,6 @@ void Writer::enqueue() {
                                      static_cast<double>(unreported_.bytes)};
     append_sample(*dropped_stream_, last_t_ns_, v, {});
   }
-  std::unique_lock lock(q.mutex);
-  const auto failed = [&] {
-    return std::runtime_error(fmt::format("log {}: write failed with {} bytes still buffered: {}", path_,
-                                          q.size + buffer_.size(), std::strerror(q.error)));
-  };
-  if (q.error != 0) throw failed();
   if (buffer_.empty()) return;
   if (when_full_ == WriterOptions::WhenFull::wait) {
     std::size_t pushed = 0;
