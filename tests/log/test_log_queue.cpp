@@ -16,6 +16,7 @@
 #include <fstream>
 #include <future>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -94,9 +95,9 @@ class PipeReader {
     std::unique_lock lock(mutex_);
     return changed_.wait_for(lock, patience, [&] { return bytes_.size() >= n; });
   }
-  bool seen(std::string_view text) {
+  Bytes so_far() {
     const std::lock_guard lock(mutex_);
-    return std::search(bytes_.begin(), bytes_.end(), text.begin(), text.end()) != bytes_.end();
+    return bytes_;
   }
   // Everything, once the writer's end is closed.
   Bytes all() {
@@ -115,6 +116,44 @@ class PipeReader {
   Bytes bytes_;
   bool eof_ = false;
 };
+
+// What a log's bytes (all, or those received so far: a torn tail ends them) hold.
+struct Received {
+  std::int64_t kept = 0;          // samples of the test's streams
+  std::int64_t late = 0;          // ... of the stream "late"
+  std::vector<double> reports;    // log.dropped's sample counts
+  double reported = 0.0;          // their sum
+  bool in_order = true;           // samples' times never decrease
+  bool records_whole = true;      // each sample says its own time (no record mixed with another)
+  std::string stop_reason;
+};
+
+Received parse(const Bytes& bytes, const std::string& file) {
+  {
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  }
+  Received got;
+  Reader reader(file);
+  std::int64_t last_t = -1;
+  Sample sample;
+  while (reader.next(sample)) {
+    const std::string& name = reader.streams()[sample.stream].name;
+    got.in_order = got.in_order && sample.t_ns >= last_t;
+    last_t = sample.t_ns;
+    if (name == Writer::dropped_stream_name) {
+      got.reports.push_back(sample.values.at(0));
+      got.reported += sample.values.at(0);
+      continue;
+    }
+    ++got.kept;
+    got.late += name == "late";
+    got.records_whole = got.records_whole && sample.values[0] == double(sample.t_ns / 100'000'000) &&
+                        sample.values[1] == double(sample.t_ns % 100'000'000);
+  }
+  got.stop_reason = reader.stop_reason();
+  return got;
+}
 
 // Lockstep's mode: every byte an unqueued writer writes, in the same order, also through a queue
 // smaller than one burst (pushed piece by piece as the thread makes room).
@@ -164,55 +203,31 @@ TEST_F(QueuedLog, AStalledSinkNeverStallsTheCycle) {
   EXPECT_GT(while_stalled.samples, 15'000U);
   EXPECT_EQ(while_stalled.bytes, while_stalled.samples * 46);  // 12 + 10 + 3 x 8 bytes a record
 
-  // The sink moves: the next flush that finds room takes the report (and the kept declaration).
+  // The sink moves: a flush that finds room takes the report of what went before it (which can
+  // have been in part while the thread still emptied the ring into the pipe). Flushed on until
+  // everything the stall dropped has been reported.
   pipe.start();
-  for (int n = 0; n < 1'000'000 && !pipe.seen(Writer::dropped_stream_name); ++n, ++k) {
+  bool reported_all = false;
+  for (int n = 1; n <= 100'000 && !reported_all; ++n, ++k) {
     cycle(*writer, late, k);
     written += 10;
+    if (n % 50 != 0) continue;
+    const Bytes so_far = pipe.so_far();
+    reported_all = so_far.size() > 30 &&  // the file header, 30 bytes, whole
+                   parse(so_far, path("so-far.fflog")).reported >= double(while_stalled.samples);
   }
-  ASSERT_TRUE(pipe.seen(Writer::dropped_stream_name));
-  for (int n = 0; n < 10; ++n, ++k) {
-    cycle(*writer, late, k);
-    written += 10;
-  }
+  ASSERT_TRUE(reported_all);
   const Dropped total = writer->dropped();
   writer.reset();
 
-  const Bytes all = pipe.all();
-  {
-    std::ofstream out(path("received.fflog"), std::ios::binary);
-    out.write(reinterpret_cast<const char*>(all.data()), static_cast<std::streamsize>(all.size()));
-  }
-  Reader reader(path("received.fflog"));
-  std::int64_t kept = 0;
-  std::vector<double> reports;
-  std::int64_t last_t = -1;
-  std::int64_t late_samples = 0;
-  Sample sample;
-  while (reader.next(sample)) {
-    const std::string& name = reader.streams()[sample.stream].name;
-    EXPECT_GE(sample.t_ns, last_t) << "samples out of order";
-    last_t = sample.t_ns;
-    if (name == Writer::dropped_stream_name) {
-      ASSERT_EQ(sample.values.size(), 2U);
-      reports.push_back(sample.values[0]);
-      continue;
-    }
-    ++kept;
-    late_samples += name == "late";
-    const auto k_of_t = sample.t_ns / 100'000'000;
-    EXPECT_EQ(sample.values[0], double(k_of_t)) << "a record mixed with another";
-    EXPECT_EQ(sample.values[1], double(sample.t_ns % 100'000'000));
-  }
-  EXPECT_EQ(reader.stop_reason(), "");
-  EXPECT_EQ(kept + std::int64_t(total.samples), written);
-  EXPECT_GT(late_samples, 0);
-  ASSERT_FALSE(reports.empty());
-  // The first report that got through counts at least every sample the stall dropped.
-  EXPECT_GE(reports.front(), double(while_stalled.samples));
-  double reported = 0;
-  for (const double r : reports) reported += r;
-  EXPECT_LE(reported, double(total.samples));
+  const Received got = parse(pipe.all(), path("received.fflog"));
+  EXPECT_EQ(got.stop_reason, "");
+  EXPECT_TRUE(got.in_order);
+  EXPECT_TRUE(got.records_whole);
+  EXPECT_EQ(got.kept + std::int64_t(total.samples), written);
+  EXPECT_GT(got.late, 0);  // the stream declared during the stall, its declaration kept
+  EXPECT_GE(got.reported, double(while_stalled.samples));
+  EXPECT_LE(got.reported, double(total.samples));
 }
 
 // The thread's write(2) fails (the reader went away): the caller's next flush throws, naming the
@@ -253,6 +268,12 @@ TEST_F(QueuedLog, ItsThreadTakesNoSignal) {
   const auto mask_before = blocked(self);
   PipeReader pipe;
   pipe.start();
+  const auto tasks = [] {
+    std::set<std::filesystem::path> out;
+    for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) out.insert(task);
+    return out;
+  };
+  const auto before = tasks();  // the test's own, its pipe reader's, a sanitizer's
   Writer writer(pipe.write_fd(), "pipe", "flatfloor-test", {WriterOptions::min_queue_bytes, WhenFull::wait});
   EXPECT_EQ(blocked(self), mask_before) << "the caller's mask changed";
   // A thread starts with every signal blocked until it sets its own mask: judged once it has
@@ -261,12 +282,13 @@ TEST_F(QueuedLog, ItsThreadTakesNoSignal) {
   cycle(writer, s, 0, 1);
   ASSERT_TRUE(pipe.received(113));  // the header (30), the declaration (37), the sample (46)
   const unsigned long long term_and_int = (1ULL << (SIGTERM - 1)) | (1ULL << (SIGINT - 1));
-  int taking_none = 0;
-  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
-    if (task.path() == self) continue;
-    taking_none += (blocked(task.path()) & term_and_int) == term_and_int;
+  int writers = 0;
+  for (const auto& task : tasks()) {
+    if (before.count(task)) continue;
+    ++writers;
+    EXPECT_EQ(blocked(task) & term_and_int, term_and_int) << task;
   }
-  EXPECT_EQ(taking_none, 1);  // the writer's; the test's pipe reader takes them
+  EXPECT_EQ(writers, 1);
 }
 
 TEST_F(QueuedLog, RefusesWhatItCannotDo) {
