@@ -255,17 +255,32 @@ TEST_F(QueuedLog, TheThreadsWriteErrorIsThrownByAFlush) {
   ::signal(SIGPIPE, old_handler);
 }
 
+// A thread's blocked signals as the kernel shows them.
+unsigned long long blocked_signals(const std::filesystem::path& task) {
+  std::ifstream status(task / "status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("SigBlk:", 0) == 0) return std::stoull(line.substr(7), nullptr, 16);
+  return 0;
+}
+
+unsigned long long bit(int signal) { return 1ULL << (signal - 1); }
+
 // SIGTERM and SIGINT end the program's waits only if they reach its own thread: the writer's
 // thread blocks every signal (read from the kernel's view of each thread, /proc/self/task).
 TEST_F(QueuedLog, ItsThreadTakesNoSignal) {
-  const auto blocked = [](const std::filesystem::path& task) {
-    std::ifstream status(task / "status");
-    for (std::string line; std::getline(status, line);)
-      if (line.rfind("SigBlk:", 0) == 0) return std::stoull(line.substr(7), nullptr, 16);
-    return 0ULL;
-  };
   const auto self = std::filesystem::path("/proc/self/task") / std::to_string(::gettid());
-  const auto mask_before = blocked(self);
+  {
+    // Under qemu-user /proc shows the emulator's host threads, whose masks are not the program's.
+    sigset_t usr2;
+    sigset_t before;
+    sigemptyset(&usr2);
+    sigaddset(&usr2, SIGUSR2);
+    ::pthread_sigmask(SIG_BLOCK, &usr2, &before);
+    const bool shown = (blocked_signals(self) & bit(SIGUSR2)) != 0;
+    ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
+    if (!shown) GTEST_SKIP() << "this thread's mask does not show in " << self << " (qemu-user?)";
+  }
+  const auto mask_before = blocked_signals(self);
   PipeReader pipe;
   pipe.start();
   const auto tasks = [] {
@@ -275,18 +290,16 @@ TEST_F(QueuedLog, ItsThreadTakesNoSignal) {
   };
   const auto before = tasks();  // the test's own, its pipe reader's, a sanitizer's
   Writer writer(pipe.write_fd(), "pipe", "flatfloor-test", {WriterOptions::min_queue_bytes, WhenFull::wait});
-  EXPECT_EQ(blocked(self), mask_before) << "the caller's mask changed";
-  // A thread starts with every signal blocked until it sets its own mask: judged once it has
-  // written a sample.
-  const StreamId s = writer.declare(state);
-  cycle(writer, s, 0, 1);
+  EXPECT_EQ(blocked_signals(self), mask_before) << "the caller's mask changed";
+  // A thread starts with every signal blocked until it sets the mask it was given: judged once
+  // it has written a sample.
+  cycle(writer, writer.declare(state), 0, 1);
   ASSERT_TRUE(pipe.received(113));  // the header (30), the declaration (37), the sample (46)
-  const unsigned long long term_and_int = (1ULL << (SIGTERM - 1)) | (1ULL << (SIGINT - 1));
   int writers = 0;
   for (const auto& task : tasks()) {
     if (before.count(task)) continue;
     ++writers;
-    EXPECT_EQ(blocked(task) & term_and_int, term_and_int) << task;
+    EXPECT_EQ(blocked_signals(task) & (bit(SIGTERM) | bit(SIGINT)), bit(SIGTERM) | bit(SIGINT)) << task;
   }
   EXPECT_EQ(writers, 1);
 }
