@@ -438,20 +438,26 @@ struct Spectrum {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen;
 };
 
-Spectrum spectrum(const Information& info) {
+// The eigen decomposition of a symmetric `m` scaled to a unit diagonal.
+Spectrum spectrum(const Eigen::MatrixXd& m) {
   Spectrum s;
-  s.scale = info.schur.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-  s.eigen.compute(s.scale.asDiagonal() * info.schur * s.scale.asDiagonal());
+  s.scale = m.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  s.eigen.compute(s.scale.asDiagonal() * m * s.scale.asDiagonal());
   return s;
+}
+
+bool singular(const Spectrum& s) {
+  const auto& values = s.eigen.eigenvalues();
+  return !(values.minCoeff() > rank_tolerance * values.maxCoeff());
 }
 
 // The global parameters' covariance (ambient, Parameter order; unfitted rows zero), or nullopt
 // if the information is singular.
 std::optional<Eigen::MatrixXd> covariance_of(const Information& info) {
   if (info.names.empty() || info.own_deficient) return std::nullopt;
-  const Spectrum s = spectrum(info);
+  const Spectrum s = spectrum(info.schur);
+  if (singular(s)) return std::nullopt;
   const auto& values = s.eigen.eigenvalues();
-  if (!(values.minCoeff() > rank_tolerance * values.maxCoeff())) return std::nullopt;
   const auto& v = s.eigen.eigenvectors();
   const Eigen::MatrixXd inverse = s.scale.asDiagonal() *
                                   (v * values.cwiseInverse().asDiagonal() * v.transpose()) *
@@ -469,7 +475,7 @@ std::optional<Eigen::MatrixXd> covariance_of(const Information& info) {
 std::vector<std::vector<std::pair<Parameter, double>>> null_directions(const Information& info) {
   std::vector<std::vector<std::pair<Parameter, double>>> out;
   if (info.names.empty()) return out;
-  const Spectrum s = spectrum(info);
+  const Spectrum s = spectrum(info.schur);
   const auto& values = s.eigen.eigenvalues();
   const double largest = values.maxCoeff();
   for (Eigen::Index e = 0; e < values.size(); ++e) {
@@ -616,11 +622,11 @@ class FitProblem {
     ceres::CRSMatrix j;
     problem_.Evaluate(eo, nullptr, nullptr, nullptr, &j);
 
-    using Own = Eigen::Matrix<double, model::own_size, model::own_size>;  // the tangent's corner
+    using OwnBlock = Eigen::Matrix<double, model::own_size, model::own_size>;  // tangent: a corner
     Eigen::MatrixXd hgg = Eigen::MatrixXd::Zero(g, g);
     std::vector<Eigen::Matrix<double, Eigen::Dynamic, model::own_size>> hgo(
         runs, Eigen::Matrix<double, Eigen::Dynamic, model::own_size>::Zero(g, model::own_size));
-    std::vector<Own> hoo(runs, Own::Zero());
+    std::vector<OwnBlock> hoo(runs, OwnBlock::Zero());
     Eigen::VectorXd jg(g);
     Eigen::Matrix<double, model::own_size, 1> jo;
     for (int row = 0; row < j.num_rows; ++row) {
@@ -649,10 +655,7 @@ class FitProblem {
       const Eigen::MatrixXd h = hoo[r].topLeftCorner(n, n);
       const Eigen::MatrixXd hg = hgo[r].leftCols(n);
       // A run's own parameters the data cannot determine make the whole problem rank-deficient.
-      const Eigen::VectorXd d = h.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(d.asDiagonal() * h * d.asDiagonal());
-      const auto& values = eigen.eigenvalues();
-      info.own_deficient |= !(values.minCoeff() > rank_tolerance * values.maxCoeff());
+      info.own_deficient |= singular(spectrum(h));
       info.schur -= hg * h.completeOrthogonalDecomposition().pseudoInverse() * hg.transpose();
     }
     return info;
