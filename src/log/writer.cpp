@@ -38,6 +38,16 @@ std::pair<std::size_t, int> write_all(int fd, const std::uint8_t* data, std::siz
   return {done, 0};
 }
 
+// What is wrong with a writer's producer or options, or empty.
+std::string setup_problem(std::string_view producer, const WriterOptions& options) {
+  if (auto problem = format::name_problem("producer", producer); !problem.empty()) return problem;
+  if (options.queue_bytes != 0 && options.queue_bytes < WriterOptions::min_queue_bytes)
+    return fmt::format("a queue of {} bytes: expected 0 or at least {}", options.queue_bytes,
+                       WriterOptions::min_queue_bytes);
+  return {};
+}
+
+
 }  // namespace
 
 // The queue between flush() and the writer's thread: a ring of bytes, whole records pushed by
@@ -97,11 +107,8 @@ void Writer::Queue::run(const std::shared_ptr<Queue>& q) {
 
 Writer::Writer(const std::string& path, std::string_view producer, WriterOptions options)
     : path_(path) {
-  if (auto problem = format::name_problem("producer", producer); !problem.empty())
+  if (auto problem = setup_problem(producer, options); !problem.empty())
     throw std::invalid_argument(fmt::format("log {}: {}", path, problem));
-  if (options.queue_bytes != 0 && options.queue_bytes < WriterOptions::min_queue_bytes)
-    throw std::invalid_argument(fmt::format("log {}: a queue of {} bytes: expected 0 or at least {}",
-                                            path, options.queue_bytes, WriterOptions::min_queue_bytes));
   // O_EXCL: a run log is evidence, so an existing file (an earlier run's) is never touched.
   fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd_ < 0) {
@@ -120,11 +127,7 @@ Writer::Writer(const std::string& path, std::string_view producer, WriterOptions
 
 Writer::Writer(int fd, const std::string& name, std::string_view producer, WriterOptions options)
     : fd_(fd), path_(name) {
-  std::string problem = format::name_problem("producer", producer);
-  if (problem.empty() && options.queue_bytes != 0 && options.queue_bytes < WriterOptions::min_queue_bytes)
-    problem = fmt::format("a queue of {} bytes: expected 0 or at least {}", options.queue_bytes,
-                          WriterOptions::min_queue_bytes);
-  if (!problem.empty()) {
+  if (auto problem = setup_problem(producer, options); !problem.empty()) {
     ::close(fd_);
     throw std::invalid_argument(fmt::format("log {}: {}", name, problem));
   }
